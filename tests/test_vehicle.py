@@ -294,3 +294,20 @@ def test_boolean_for_number_is_refused(write_vehicle):
     with pytest.raises(InputError) as info:
         load_vehicle(write_vehicle(text))
     assert [f for f, _ in info.value.problems] == ["carbody.radius_of_gyration_m"]
+
+
+def test_paper_vehicle_does_not_load_the_file_schema() -> None:
+    """Building and using a vehicle in Python loads pydantic only when a file is read."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, railride\n"
+        "r = railride.rms(railride.paper_vehicle(), 120 / 3.6, [0.0])\n"
+        "print('pydantic' in sys.modules, 'railride.vehicle._file' in sys.modules)\n"
+        "railride.vehicle_from_mapping(railride.paper_vehicle().to_dict())\n"
+        "print('pydantic' in sys.modules)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out == ["False", "False", "True"]
