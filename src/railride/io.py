@@ -1,13 +1,27 @@
-"""Atomic file output: a file is either written whole or not at all."""
+"""File output: written whole or not at all, and netCDF files that describe themselves.
+
+The netCDF files railride writes (the sweep cube, ``railride sweep``; the time histories,
+``railride simulate --format netcdf``) follow the CF conventions [1]_: every coordinate and
+variable has ``units`` (UDUNITS syntax, ``m s-2``) and ``long_name``, the file carries
+``Conventions``, ``title``, ``source`` (railride and its version), ``history`` (when and
+by which command it was made) and ``references``, and the data variables are compressed
+(zlib, level 1, with the byte shuffle).
+
+References
+----------
+.. [1] NetCDF Climate and Forecast (CF) Metadata Conventions, version 1.10, sections 2.6
+   (attributes) and 3.1 (units), https://cfconventions.org/.
+"""
 
 from __future__ import annotations
 
-__all__ = ["write_csv_atomic", "write_text_atomic"]
+__all__ = ["cf_attributes", "netcdf_encoding", "write_csv_atomic", "write_text_atomic"]
 
 import io
 import os
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,3 +46,60 @@ def write_csv_atomic(path: str | Path, columns: Sequence[str], data: NDArray[np.
     np.savetxt(buf, np.asarray(data, dtype=float), delimiter=",", header=",".join(columns),
                comments="", fmt="%.10g")
     return write_text_atomic(path, buf.getvalue())
+
+
+#: The version of the CF conventions the netCDF files follow.
+CF_CONVENTIONS = "CF-1.10"
+
+
+def cf_attributes(title: str, command: str | None = None, **extra: Any) -> dict[str, Any]:
+    """The global attributes of a railride netCDF file (CF conventions, section 2.6).
+
+    Parameters
+    ----------
+    title : str
+        What the file holds, one line.
+    command : str, optional
+        The command or call that made the file, written in ``history`` with the time
+        (UTC, ISO 8601).
+    **extra
+        More attributes (numbers, strings or lists of numbers), kept as given.
+
+    Returns
+    -------
+    dict
+        ``Conventions``, ``title``, ``source``, ``history``, ``references`` and
+        ``railride_version``, then ``extra``.
+    """
+    import datetime
+
+    from . import __version__
+
+    now = datetime.datetime.now(datetime.UTC).replace(microsecond=0).isoformat()
+    made = f"{now}: {command}" if command else f"{now}: railride {__version__}"
+    return {
+        "Conventions": CF_CONVENTIONS,
+        "title": title,
+        "source": f"railride {__version__}, vertical ride dynamics of railway vehicles",
+        "history": made,
+        "references": "https://cfconventions.org/ (conventions); docs/model.md (the model)",
+        "railride_version": __version__,
+        **extra,
+    }
+
+
+def netcdf_encoding(ds: Any) -> dict[str, dict[str, Any]]:
+    """The encoding that compresses every data variable of ``ds`` (zlib level 1, shuffle).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The dataset to write with ``to_netcdf(engine="h5netcdf", encoding=...)``.
+
+    Returns
+    -------
+    dict
+        Variable name -> encoding.
+    """
+    return {str(name): {"zlib": True, "complevel": 1, "shuffle": True}
+            for name in ds.data_vars}

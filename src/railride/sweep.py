@@ -1195,8 +1195,10 @@ class _Store:
     def write(self, ds: Any) -> None:
         """Write ``ds`` to ``out``: serialised in memory, checked against the free space,
         written to a temporary name in the same directory, synced and renamed."""
+        from .io import netcdf_encoding
+
         try:
-            data: bytes | None = ds.to_netcdf(engine="h5netcdf")
+            data: bytes | None = ds.to_netcdf(engine="h5netcdf", encoding=netcdf_encoding(ds))
         except ValueError as err:
             if "creating bytes" not in str(err):  # xarray 2025.6 and earlier: no h5netcdf bytes
                 raise RailrideError(f"cannot write {self.out}: {err}") from None
@@ -1208,7 +1210,7 @@ class _Store:
         tmp = self.out.with_name(_tmp_name(self.out.name))
         try:
             if data is None:
-                ds.to_netcdf(tmp, engine="h5netcdf")
+                ds.to_netcdf(tmp, engine="h5netcdf", encoding=netcdf_encoding(ds))
                 fd = os.open(tmp, os.O_RDONLY)
                 try:
                     os.fsync(fd)
@@ -1301,45 +1303,74 @@ def _unlock(fd: int, path: Path) -> None:
         os.close(fd)
 
 
+#: The coordinates of the cube: name -> (units, long_name); CF section 3.1.
+_COORDS = {
+    "speed_kmh": ("km h-1", "vehicle speed"),
+    "zeta_primary": ("1", "primary suspension damping ratio zeta_b = c1 / sqrt(k1 m_b)"),
+    "zeta_secondary": ("1", "secondary suspension damping ratio zeta_c = c2 / sqrt(k2 m_c)"),
+    "x_m": ("m", "position on the car body from its centre, positive towards the "
+                 "leading bogie"),
+}
+
+
 def _dataset(spec: SweepSpec, blocks: list[dict[str, NDArray[np.float64]]]) -> Any:
+    """The cube as an ``xarray.Dataset`` with CF metadata (:mod:`railride.io`)."""
     import xarray as xr
 
     from .comfort.en12299 import COMFORT_FACTOR
+    from .io import cf_attributes
 
-    ms = np.concatenate([b["ms"] for b in blocks])
-    msb = np.concatenate([b["ms_bogie_pitch"] for b in blocks])
-    mswb = np.concatenate([b["ms_wb"] for b in blocks])
     n_p, n_s = spec.zeta_primary.size, spec.zeta_secondary.size
     n_v, n_x = spec.speed_kmh.size, spec.x.size
-    # (design, speed, ...) -> (speed, zeta_primary, zeta_secondary, ...)
-    cube = np.sqrt(ms).reshape(n_p, n_s, n_v, n_x).transpose(2, 0, 1, 3)
-    bogie = np.sqrt(msb).reshape(n_p, n_s, n_v).transpose(2, 0, 1)
-    awb = np.sqrt(mswb).reshape(n_p, n_s, n_v, n_x).transpose(2, 0, 1, 3)
+
+    def cube(key: str, shape: tuple[int, ...], order: tuple[int, ...]) -> NDArray[np.float64]:
+        # (design, speed, ...) -> (speed, zeta_primary, zeta_secondary, ...), one copy
+        out = np.empty([shape[i] for i in order])
+        view = out.transpose(np.argsort(order))
+        i0 = 0
+        for b in blocks:
+            n = b[key].shape[0]
+            ip, is_ = np.divmod(np.arange(i0, i0 + n), n_s)
+            view[ip, is_] = np.sqrt(b[key]).reshape(n, *shape[2:])
+            i0 += n
+        return out
+
+    rms_ = cube("ms", (n_p, n_s, n_v, n_x), (2, 0, 1, 3))
+    bogie = cube("ms_bogie_pitch", (n_p, n_s, n_v), (2, 0, 1))
+    awb = cube("ms_wb", (n_p, n_s, n_v, n_x), (2, 0, 1, 3))
     dims = ("speed_kmh", "zeta_primary", "zeta_secondary", "x_m")
-    coords = {"speed_kmh": spec.speed_kmh, "zeta_primary": spec.zeta_primary,
-              "zeta_secondary": spec.zeta_secondary, "x_m": spec.x}
+
+    def var(d: tuple[str, ...], data: NDArray[np.float64], units: str, name: str) -> Any:
+        # fastpath: the arrays are plain float64; it also keeps xarray from importing
+        # dask.array only to ask whether they are dask arrays
+        return xr.Variable(d, data, {"units": units, "long_name": name}, fastpath=True)
+
+    coords = {k: xr.IndexVariable((k,), np.asarray(getattr(spec, k if k != "x_m" else "x"),
+                                                   dtype=float),
+                                  {"units": u, "long_name": n}, fastpath=True)
+              for k, (u, n) in _COORDS.items()}
     ds = xr.Dataset(
         {
-            "rms_m_s2": (dims, cube, {"units": "m s-2",
-                                      "long_name": "car body vertical acceleration RMS"}),
-            "bogie_pitch_rms_m_s2": (dims[:3], bogie, {
-                "units": "m s-2",
-                "long_name": "leading bogie pitch acceleration above the axle, RMS "
-                "(band-dependent: grows without bound with the band)"}),
-            "awb_rms_m_s2": (dims, awb, {"units": "m s-2",
-                                         "long_name": "Wb-weighted acceleration RMS"}),
-            "comfort_index_n": (dims, COMFORT_FACTOR * awb, {
-                "units": "1", "long_name": "EN 12299 N = 6 a_wb (simplified)"}),
+            "rms_m_s2": var(dims, rms_, "m s-2", "car body vertical acceleration, RMS"),
+            "bogie_pitch_rms_m_s2": var(
+                dims[:3], bogie, "m s-2",
+                "leading bogie pitch acceleration above the axle, RMS (band-dependent: "
+                "grows without bound with the band)"),
+            "awb_rms_m_s2": var(dims, awb, "m s-2",
+                                "Wb-weighted car body vertical acceleration, RMS"),
+            "comfort_index_n": var(dims, COMFORT_FACTOR * awb, "1",
+                                   "EN 12299 comfort index N = 6 a_wb (simplified)"),
         },
         coords=coords,
-        attrs={
-            "vehicle": json.dumps(spec.vehicle.to_dict()),
-            "track": json.dumps({k: str(v) for k, v in spec.track.describe().items()}),
-            "band": json.dumps(spec.band.describe()),
-            "filtering": spec.filtering,
-            "quadrature_level": spec.level,
-            "railride_version": __version__,
-            "fingerprint": spec.fingerprint(),
-        },
+        attrs=cf_attributes(
+            "railride sweep: RMS car body accelerations over speeds and damping ratios",
+            command="railride.sweep.run_sweep",
+            vehicle=json.dumps(spec.vehicle.to_dict()),
+            track=json.dumps({k: str(v) for k, v in spec.track.describe().items()}),
+            band=json.dumps(spec.band.describe()),
+            filtering=spec.filtering,
+            quadrature_level=spec.level,
+            fingerprint=spec.fingerprint(),
+        ),
     )
     return ds

@@ -191,18 +191,32 @@ def _write_netcdf(r: Any, path: Path, name: str) -> Path:
         import xarray as xr
     except ImportError:  # pragma: no cover - xarray is a dependency
         raise InputError([("--format", "netcdf needs xarray and h5netcdf installed")]) from None
+    from ..io import cf_attributes, netcdf_encoding
+
     ds = xr.Dataset(
         {
-            "carbody_acceleration": (("time", "x"), r.carbody, {"units": "m s-2"}),
-            "bogie_pitch_acceleration": (("time",), r.bogie_pitch, {"units": "m s-2"}),
+            "carbody_acceleration": (("time", "x"), r.carbody, {
+                "units": "m s-2", "long_name": "car body vertical acceleration"}),
+            "bogie_pitch_acceleration": (("time",), r.bogie_pitch, {
+                "units": "m s-2",
+                "long_name": "leading bogie pitch acceleration above the axle"}),
         },
-        coords={"time": ("time", r.time, {"units": "s"}), "x": ("x", r.x, {"units": "m"})},
-        attrs={"vehicle": name, "speed_m_s": r.speed, "seed": r.profile.seed,
-               "band_hz": list(r.limits_hz)},
+        coords={
+            "time": ("time", r.time, {"units": "s", "long_name": "time from the start",
+                                      "standard_name": "time", "axis": "T"}),
+            "x": ("x", r.x, {"units": "m", "long_name": "position on the car body from its "
+                                                      "centre, positive towards the leading "
+                                                      "bogie"}),
+        },
+        attrs=cf_attributes(
+            "railride simulate: car body and bogie accelerations over a generated track",
+            command="railride simulate", vehicle=name, speed_m_s=float(r.speed),
+            seed=int(r.profile.seed) if r.profile.seed is not None else -1,
+            band_hz=[float(f) for f in r.limits_hz]),
     )
     tmp = path.with_name(path.name + ".part")
     try:
-        ds.to_netcdf(tmp, engine="h5netcdf")
+        ds.to_netcdf(tmp, engine="h5netcdf", encoding=netcdf_encoding(ds))
         tmp.replace(path)
     finally:
         tmp.unlink(missing_ok=True)
