@@ -618,6 +618,10 @@ def _woodbury_transfer(el: _Elimination, spec: SweepSpec, ip: NDArray[np.int64],
     return out
 
 
+#: Rows of the left factor per matrix product in :func:`_pairs_block`.
+_GEMM_ROWS = 1024
+
+
 def _pairs_block(spec: SweepSpec, ip: NDArray[np.int64], is_: NDArray[np.int64],
                  el: _Elimination, ctx: _Context) -> dict[str, NDArray[np.float64]]:
     """The mean squares of a block through the symmetries of :func:`_has_pairs`.
@@ -639,39 +643,56 @@ def _pairs_block(spec: SweepSpec, ip: NDArray[np.int64], is_: NDArray[np.int64],
     """
     n_x, n_o, n_f, n_s = spec.x.size, el.n_o, el.omega.size, spec.speed_kmh.size
     n_d = ip.size
-    lhs = np.empty((n_d * n_x, 3 * n_f))
+    # primary damping ratios in groups of at least _GEMM_ROWS rows of the left factor: it
+    # stays small (about 15 MB), and each product is large enough for BLAS to run near
+    # its peak
+    where = np.searchsorted(el.primaries, ip)
+    counts = np.bincount(where, minlength=len(el.primaries)) * n_x
+    groups: list[list[int]] = [[]]
+    rows = 0
+    for k, c in enumerate(counts):
+        if rows >= _GEMM_ROWS:
+            groups.append([])
+            rows = 0
+        groups[-1].append(k)
+        rows += int(c)
+    lhs_buf = np.empty(max(int(counts[g].sum()) for g in groups) * 3 * n_f)
+    ms = np.empty((2, n_d, n_s, n_x))
     kernel = _pair_kernel()
     r = el.gains.size
     d1 = 1j * el.omega[:, None] * np.pad(el.gains, (0, 2 - r))[None, :]  # (F, 2)
-    for k, p in enumerate(el.primaries):
-        sel = np.nonzero(ip == p)[0]
-        x = el.x[k]
-        p_ = np.ascontiguousarray(x[:, :n_x, 0:4:2])  # (F, X, 2): B_1, B_2 at zeta_c = 0
-        q_ = np.pad(x[:, :n_x, 4:], ((0, 0), (0, 0), (0, 2 - r)))  # (F, X, 2)
-        y_ = np.pad(x[:, n_o:, 0:4:2], ((0, 0), (0, 2 - r), (0, 0)))  # (F, 2, 2)
-        s_ = np.pad(x[:, n_o:, 4:], ((0, 0), (0, 2 - r), (0, 2 - r)))  # (F, 2, 2)
-        km = s_ * d1[:, None, :]  # K = S D_1
-        tau = km[:, 0, 0] + km[:, 1, 1]
-        delta = km[:, 0, 0] * km[:, 1, 1] - km[:, 0, 1] * km[:, 1, 0]
-        # adj(K) Y, row by row (explicit: the operands are 2 x 2)
-        ay = np.stack([km[:, 1, 1, None] * y_[:, 0] - km[:, 0, 1, None] * y_[:, 1],
-                       km[:, 0, 0, None] * y_[:, 1] - km[:, 1, 0, None] * y_[:, 0]], axis=1)
-        qd = q_ * d1[:, None, :]
-        n1 = qd[:, :, 0, None] * y_[:, None, 0] + qd[:, :, 1, None] * y_[:, None, 1]
-        n2 = qd[:, :, 0, None] * ay[:, None, 0] + qd[:, :, 1, None] * ay[:, None, 1]
-        zc = np.ascontiguousarray(spec.zeta_secondary[is_[sel]])
-        args = (zc, sel.astype(np.int64), tau, delta, p_, n1, n2, lhs)
-        if kernel is not None:
-            kernel(*args)
-        else:
-            _pair_products_numpy(*args)
-    ms = (lhs @ ctx.rhs).reshape(n_d, n_x, 2, n_s).transpose(2, 0, 3, 1)  # (2, D, S, X)
+    for group in groups:
+        sel_g = np.nonzero(np.isin(where, group))[0]
+        lhs = lhs_buf[:sel_g.size * n_x * 3 * n_f].reshape(sel_g.size * n_x, 3 * n_f)
+        for k in group:
+            sel = np.nonzero(where[sel_g] == k)[0]  # rows of the group's left factor
+            x = el.x[k]
+            p_ = np.ascontiguousarray(x[:, :n_x, 0:4:2])  # (F, X, 2): B_1, B_2 at zeta_c = 0
+            q_ = np.pad(x[:, :n_x, 4:], ((0, 0), (0, 0), (0, 2 - r)))  # (F, X, 2)
+            y_ = np.pad(x[:, n_o:, 0:4:2], ((0, 0), (0, 2 - r), (0, 0)))  # (F, 2, 2)
+            s_ = np.pad(x[:, n_o:, 4:], ((0, 0), (0, 2 - r), (0, 2 - r)))  # (F, 2, 2)
+            km = s_ * d1[:, None, :]  # K = S D_1
+            tau = km[:, 0, 0] + km[:, 1, 1]
+            delta = km[:, 0, 0] * km[:, 1, 1] - km[:, 0, 1] * km[:, 1, 0]
+            # adj(K) Y, row by row (explicit: the operands are 2 x 2)
+            ay = np.stack([km[:, 1, 1, None] * y_[:, 0] - km[:, 0, 1, None] * y_[:, 1],
+                           km[:, 0, 0, None] * y_[:, 1] - km[:, 1, 0, None] * y_[:, 0]],
+                          axis=1)
+            qd = q_ * d1[:, None, :]
+            n1 = qd[:, :, 0, None] * y_[:, None, 0] + qd[:, :, 1, None] * y_[:, None, 1]
+            n2 = qd[:, :, 0, None] * ay[:, None, 0] + qd[:, :, 1, None] * ay[:, None, 1]
+            zc = np.ascontiguousarray(spec.zeta_secondary[is_[sel_g[sel]]])
+            args = (zc, sel.astype(np.int64), tau, delta, p_, n1, n2, lhs)
+            if kernel is not None:
+                kernel(*args)
+            else:
+                _pair_products_numpy(*args)
+        # (n X, 2 S) -> (2, n, S, X)
+        ms[:, sel_g] = (lhs @ ctx.rhs).reshape(sel_g.size, n_x, 2, n_s).transpose(2, 0, 3, 1)
     assert ctx.rhs_pitch is not None
     g = el.x[:, :, n_x, 0]
     pitch = (g.real**2 + g.imag**2) @ ctx.rhs_pitch  # (n_primary, S)
-    where = np.searchsorted(el.primaries, ip)
-    return {"ms": np.ascontiguousarray(ms[0]), "ms_bogie_pitch": pitch[where],
-            "ms_wb": np.ascontiguousarray(ms[1])}
+    return {"ms": ms[0], "ms_bogie_pitch": pitch[where], "ms_wb": ms[1]}
 
 
 def _pair_products_numpy(zc: NDArray[np.float64], sel: NDArray[np.int64],
@@ -868,7 +889,7 @@ def run_sweep(
             results: dict[int, dict[str, NDArray[np.float64]]] = {}
             _compute(spec, chunks, list(range(len(chunks))), results, workers, client, None,
                      progress)
-            return _dataset(spec, [results[i] for i in range(len(chunks))])
+            return _dataset(spec, results, len(chunks))
         with _Store(Path(out), spec.fingerprint(), block) as store:
             if resume:
                 done = store.finished_result(spec)
@@ -880,7 +901,7 @@ def run_sweep(
             store.check_space(_expected_bytes(spec, block, len(todo)))
             store.make_parts()
             _compute(spec, chunks, todo, results, workers, client, store, progress)
-            ds = _dataset(spec, [results[i] for i in range(len(chunks))])
+            ds = _dataset(spec, results, len(chunks))
             store.write(ds)
             store.clean()
             return ds
@@ -1313,8 +1334,11 @@ _COORDS = {
 }
 
 
-def _dataset(spec: SweepSpec, blocks: list[dict[str, NDArray[np.float64]]]) -> Any:
-    """The cube as an ``xarray.Dataset`` with CF metadata (:mod:`railride.io`)."""
+def _dataset(spec: SweepSpec, results: dict[int, dict[str, NDArray[np.float64]]],
+             n_blocks: int) -> Any:
+    """The cube as an ``xarray.Dataset`` with CF metadata (:mod:`railride.io`); the blocks
+    are taken out of ``results`` as they are copied in, so that they and the cube are never
+    held whole at the same time."""
     import xarray as xr
 
     from .comfort.en12299 import COMFORT_FACTOR
@@ -1323,21 +1347,21 @@ def _dataset(spec: SweepSpec, blocks: list[dict[str, NDArray[np.float64]]]) -> A
     n_p, n_s = spec.zeta_primary.size, spec.zeta_secondary.size
     n_v, n_x = spec.speed_kmh.size, spec.x.size
 
-    def cube(key: str, shape: tuple[int, ...], order: tuple[int, ...]) -> NDArray[np.float64]:
-        # (design, speed, ...) -> (speed, zeta_primary, zeta_secondary, ...), one copy
-        out = np.empty([shape[i] for i in order])
-        view = out.transpose(np.argsort(order))
-        i0 = 0
-        for b in blocks:
-            n = b[key].shape[0]
-            ip, is_ = np.divmod(np.arange(i0, i0 + n), n_s)
-            view[ip, is_] = np.sqrt(b[key]).reshape(n, *shape[2:])
-            i0 += n
-        return out
-
-    rms_ = cube("ms", (n_p, n_s, n_v, n_x), (2, 0, 1, 3))
-    bogie = cube("ms_bogie_pitch", (n_p, n_s, n_v), (2, 0, 1))
-    awb = cube("ms_wb", (n_p, n_s, n_v, n_x), (2, 0, 1, 3))
+    # (design, speed, ...) -> (speed, zeta_primary, zeta_secondary, ...)
+    shapes = {"ms": (n_p, n_s, n_v, n_x), "ms_bogie_pitch": (n_p, n_s, n_v),
+              "ms_wb": (n_p, n_s, n_v, n_x)}
+    cubes = {k: np.empty([sh[2], sh[0], sh[1], *sh[3:]]) for k, sh in shapes.items()}
+    views = {k: c.transpose(1, 2, 0, *range(3, c.ndim)) for k, c in cubes.items()}
+    i0 = 0
+    for i in range(n_blocks):
+        block = results.pop(i)
+        n = block["ms"].shape[0]
+        ip, is_ = np.divmod(np.arange(i0, i0 + n), n_s)
+        for k, view in views.items():
+            view[ip, is_] = np.sqrt(block[k])
+        i0 += n
+        del block
+    rms_, bogie, awb = cubes["ms"], cubes["ms_bogie_pitch"], cubes["ms_wb"]
     dims = ("speed_kmh", "zeta_primary", "zeta_secondary", "x_m")
 
     def var(d: tuple[str, ...], data: NDArray[np.float64], units: str, name: str) -> Any:
