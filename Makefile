@@ -8,14 +8,14 @@ STAMP := $(VENV)/.installed
 VENV_MIN := .venv-min
 STAMP_MIN := $(VENV_MIN)/.installed
 
-.PHONY: install lock paper test test-min lint bench clean
+.PHONY: install lock paper test test-min lint bench docs clean
 
 install: $(STAMP)
 
 $(STAMP): pyproject.toml constraints/locked.txt
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -c constraints/locked.txt -e ".[test,fast]"
+	$(BIN)/python -m pip install --quiet -c constraints/locked.txt -e ".[test,fast,docs]"
 	@touch $(STAMP)
 
 # constraints/locked.txt anew from the newest versions that pyproject.toml allows
@@ -48,6 +48,13 @@ $(STAMP_MIN): pyproject.toml constraints/minimum.txt
 # theirs, not railride's
 test-min: $(STAMP_MIN)
 	$(VENV_MIN)/bin/python -m pytest -q -p no:cacheprovider -W ignore::DeprecationWarning
+
+# the documentation site into site/ (open site/index.html); the gallery's scripts run
+# during the build, and a failing one, a broken link or a docstring griffe cannot read
+# fails it
+docs: $(STAMP)
+	rm -rf site
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
 
 bench: $(STAMP)
 	$(BIN)/python bench/bench_paper.py

@@ -195,6 +195,19 @@ def comfort(
 
     Parameters
     ----------
+    vehicle : Vehicle
+        The vehicle (one design).
+    speed : float
+        Speed [m/s].
+    x : float or array_like
+        Car body positions [m] from the centre, positive towards the leading end.
+    band : Band
+        Band of the weighted RMS values; default :data:`railride.spectra.DEFAULT_BAND`
+        (0.4-80 Hz).
+    track : TrackSpectrum, optional
+        Track irregularity spectrum; default the paper's.
+    filtering : {"geometric", "none", "in-phase"}
+        Input filtering of the axles, as in :func:`railride.rms`.
     wb : {"Wb", "Wb-en12299"}
         Parameter set of Wb for ``awb_rms`` and the EN 12299 indices (:mod:`.en12299`).
     sperling_form : {"amplitude", "rms"}
@@ -202,7 +215,11 @@ def comfort(
     sperling_band : {"analysis", "classic"}
         Sperling's ``a_w`` over ``band`` or over ``band`` cut to 0.5-30 Hz.
 
-    The other arguments are those of :func:`railride.rms`.
+    Returns
+    -------
+    ComfortResult
+        The weighted RMS accelerations [m/s^2] and the comfort indices [-], one value
+        per ``x``.
 
     Examples
     --------
