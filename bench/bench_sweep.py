@@ -3,9 +3,13 @@
 Run with ``make bench`` (or ``.venv/bin/python bench/bench_sweep.py [N_P N_S N_V]``; the
 default is the cube 100 speeds x 100 x 100 damping ratios x 2 points plus the bogie pitch,
 at the quadrature level that meets 1e-6). Prints one JSON object. Every figure is the
-median of ``REPEATS`` timings, the same for railride and the peers; "cold" is the first
-call in a fresh interpreter (railride: a subprocess each, imports not counted), "warm" a
-repeated call in one process. The peers, timed on a sample and extrapolated to the cube:
+median of ``REPEATS`` timings, the same for railride and the peers. railride's "cold" is
+the first ``run_sweep`` in a new interpreter that has imported railride, xarray and numba
+and loaded the compiled kernel (a subprocess each): every per-sweep cost (the context of
+weights, the eliminations, the threads, the dataset) is inside it. "first call" is the same
+run without those imports done beforehand; "warm" a repeated call in one process. Memory:
+the peak of the allocations made by the cube (``tracemalloc``, which sees numpy's) and the
+process's peak resident size. The peers, timed on a sample and extrapolated to the cube:
 
 * ``naive``: python-control, ``ss`` + ``frequency_response`` per design and speed on a
   2000-point uniform grid over that speed's band, the trapezoidal rule;
@@ -30,17 +34,31 @@ import numpy as np
 
 REPEATS = 3
 COLD = r"""
-import sys, time, json, numpy as np, railride
+import sys, time, json, resource, tracemalloc, numpy as np, railride
 from railride.sweep import SweepSpec, parse_range, run_sweep
 n_p, n_s, n_v, level = (int(a) for a in sys.argv[1:5])
+mode = sys.argv[5]
 v = railride.paper_vehicle()
 spec = SweepSpec(vehicle=v, speed_kmh=parse_range(f"40:240:{n_v}"),
                  zeta_primary=parse_range(f"0.05:1:{n_p}"),
                  zeta_secondary=parse_range(f"0.05:0.5:{n_s}"), x=np.array([0.0, v.a2]),
                  band=railride.Band(wavelength_min=1.5), level=level)
 t0 = time.perf_counter()
+if mode != "first":  # the libraries and the compiled kernel loaded, no context built
+    import xarray, numba
+    from railride.sweep import _pair_kernel
+    _pair_kernel()
+libs = time.perf_counter() - t0
+rss_libs = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+if mode == "memory":
+    tracemalloc.start()
+t0 = time.perf_counter()
 run_sweep(spec, block=1000, workers=2)
-print(json.dumps(time.perf_counter() - t0))
+t = time.perf_counter() - t0
+peak = tracemalloc.get_traced_memory()[1] / 2**20 if mode == "memory" else None
+print(json.dumps({"seconds": t, "libraries_seconds": libs, "rss_libraries_mb": rss_libs,
+                  "rss_peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                  "allocated_peak_mb": peak}))
 """
 
 
@@ -80,9 +98,16 @@ def main() -> None:
     t_level = time.perf_counter() - t0
     spec = _spec(n_p, n_s, n_v, level)
     v = spec.vehicle
-    cold = [json.loads(subprocess.run([sys.executable, "-c", COLD, str(n_p), str(n_s),
-                                       str(n_v), str(level)], check=True, capture_output=True,
-                                      text=True).stdout) for _ in range(REPEATS)]
+    def fresh(mode: str) -> dict:
+        return json.loads(subprocess.run(
+            [sys.executable, "-c", COLD, str(n_p), str(n_s), str(n_v), str(level), mode],
+            check=True, capture_output=True, text=True).stdout)
+
+    # in turn, so that a change of the machine's load touches both alike
+    runs = [(fresh("cold"), fresh("first")) for _ in range(REPEATS)]
+    cold = [c["seconds"] for c, _ in runs]
+    first = [f["seconds"] for _, f in runs]
+    mem = fresh("memory")
     ds = run_sweep(spec, block=1000, workers=2)
     warm = _median(lambda: run_sweep(spec, block=1000, workers=2))
     cube = ds.rms_m_s2.values.transpose(1, 2, 0, 3).reshape(spec.n_designs, n_v, -1)
@@ -181,7 +206,12 @@ def main() -> None:
         "quadrature_level": level,
         "nodes": int(ctx.omega.size),
         "converged_level_seconds": t_level,
-        "railride_seconds": {"cold": rr_cold, "warm": warm, "cold_runs": cold},
+        "railride_seconds": {"cold": rr_cold, "warm": warm, "cold_runs": cold,
+                             "first_call_in_new_interpreter": float(np.median(first)),
+                             "first_call_runs": first},
+        "memory_mb": {"allocated_peak_of_the_cube": mem["allocated_peak_mb"],
+                      "process_rss_peak": mem["rss_peak_mb"],
+                      "process_rss_after_imports": mem["rss_libraries_mb"]},
         "peers_seconds_extrapolated": {k: {"cold": c, "warm": w_} for k, (c, w_, _) in
                                        peers.items()},
         "speedup": {k: {"cold": c / rr_cold, "warm": w_ / warm} for k, (c, w_, _) in

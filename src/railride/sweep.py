@@ -1369,10 +1369,14 @@ def _dataset(spec: SweepSpec, results: dict[int, dict[str, NDArray[np.float64]]]
         # dask.array only to ask whether they are dask arrays
         return xr.Variable(d, data, {"units": units, "long_name": name}, fastpath=True)
 
-    coords = {k: xr.IndexVariable((k,), np.asarray(getattr(spec, k if k != "x_m" else "x"),
-                                                   dtype=float),
-                                  {"units": u, "long_name": n}, fastpath=True)
-              for k, (u, n) in _COORDS.items()}
+    import pandas as pd  # xarray's own dependency
+
+    # a pandas index as the data: xarray takes it as it is (an array would be checked
+    # for being a dask collection, which imports dask)
+    coords = {k: xr.IndexVariable(
+        (k,), pd.Index(np.asarray(getattr(spec, k if k != "x_m" else "x"), dtype=float),
+                       name=k), {"units": u, "long_name": n}, fastpath=True)
+        for k, (u, n) in _COORDS.items()}
     ds = xr.Dataset(
         {
             "rms_m_s2": var(dims, rms_, "m s-2", "car body vertical acceleration, RMS"),
