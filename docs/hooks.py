@@ -175,8 +175,7 @@ def _page(script: Path, m: dict[str, Any]) -> str:
         if cell["code"]:
             parts.append(_fence(cell["code"], "python"))
         if cell["output"].strip():
-            parts.append('<div class="gallery-output" markdown>\n\n'
-                         + _fence(cell["output"], "text") + "\n</div>\n")
+            parts.append(_fence(cell["output"], 'text title="printed"'))
         for k, name in enumerate(cell["images"], 1):
             caption = f"{m['title']}: figure {k} of this step"
             parts.append(f"![{caption}]({name})\n")
@@ -201,9 +200,14 @@ def _index(entries: list[tuple[Path, dict[str, Any]]]) -> str:
 def _gallery(files: Any, config: Any) -> None:
     from mkdocs.structure.files import File
 
+    listed = _nav_pages(config["nav"])
     scripts = sorted((Path(config["docs_dir"]) / "gallery").glob("*.py"))
+    missing = [s.name for s in scripts if f"gallery/{s.stem}.md" not in listed]
+    if missing:
+        raise _error(f"gallery examples not in the navigation of mkdocs.yml: {missing}")
     if not scripts:
         return
+    scripts.sort(key=lambda s: listed.index(f"gallery/{s.stem}.md"))  # as in the navigation
     t0 = time.perf_counter()
     with ThreadPoolExecutor(max_workers=min(2, os.cpu_count() or 1)) as pool:
         manifests = list(pool.map(_execute, scripts))
@@ -216,10 +220,6 @@ def _gallery(files: Any, config: Any) -> None:
     files.append(File.generated(config, "gallery/index.md",
                                 content=_index(list(zip(scripts, manifests, strict=True)))))
     log.info("gallery: %d examples in %.1f s", len(scripts), time.perf_counter() - t0)
-    listed = set(_nav_pages(config["nav"]))
-    missing = [s.name for s in scripts if f"gallery/{s.stem}.md" not in listed]
-    if missing:
-        raise _error(f"gallery examples not in the navigation of mkdocs.yml: {missing}")
 
 
 # --------------------------------------------------------------------------- reference
@@ -235,25 +235,35 @@ def _nav_pages(nav: Any) -> list[str]:
     return []
 
 
+def _summary(doc: str | None) -> str:
+    """The first paragraph of a docstring, on one line, for a table cell."""
+    first = (doc or "").strip().split("\n\n")[0]
+    return _clean_rst(" ".join(first.split())).replace("|", "&#124;")
+
+
+def _clean_rst(text: str) -> str:
+    """Sphinx roles and footnote references as plain Markdown."""
+    text = re.sub(r":[a-z]+:`~?([^`]+)`", lambda m: f"`{m.group(1)}`", text)
+    return re.sub(r"\[(\d+)\]_", r"[\1]", text)
+
+
 def _top_level() -> str:
     """The page of the package: its docstring and where each top-level name lives."""
     import railride
 
     rows = ["| name | defined in | what |", "|---|---|---|"]
     for name in railride.__all__:
+        module, attr = railride._LAZY[name]  # where the lazy import finds it
+        where = f"railride.{module}"
         obj = getattr(railride, name)
-        if hasattr(obj, "__path__") or type(obj).__name__ == "module":
-            where = obj.__name__
-            rows.append(f"| [`{name}`]({where}.md) | `{where}` | the module |")
-            continue
-        if isinstance(obj, type) or callable(obj):
-            where = obj.__module__
-            summary = (obj.__doc__ or "").strip().split("\n")[0]
-            rows.append(f"| [`{name}`][{where}.{name}] | `{where}` | "
-                        f"{summary.replace('|', '&#124;')} |")
+        if attr is None:
+            rows.append(f"| [`{name}`]({where}.md) | `{where}` | the module: "
+                        f"{_summary(obj.__doc__)} |")
+        elif isinstance(obj, type) or callable(obj):
+            rows.append(f"| [`{name}`][{where}.{attr}] | `{where}` | "
+                        f"{_summary(obj.__doc__)} |")
         else:
-            where = _defining_module(name)
-            rows.append(f"| [`{name}`]({where}.md) | `{where}` | "
+            rows.append(f"| [`{name}`][{where}.{attr}] | `{where}` | "
                         f"a `{type(obj).__name__}` |")
     return ("::: railride\n    options:\n      members: false\n\n"
             "## Top-level names\n\n`import railride` gives these names (each is loaded on "
@@ -261,20 +271,16 @@ def _top_level() -> str:
             "it.\n\n" + "\n".join(rows) + "\n")
 
 
-def _defining_module(name: str) -> str:
-    """The module whose ``__all__`` first lists ``name`` (for constants)."""
-    import importlib
-    import pkgutil
+_ROLE = re.compile(r":(?:py:)?[a-z]+:<code>~?([^<]*)</code>")
 
-    import railride
 
-    for info in pkgutil.walk_packages(railride.__path__, "railride."):
-        if any(p.startswith("_") for p in info.name.split(".")[1:]) or ".cli" in info.name:
-            continue
-        mod = importlib.import_module(info.name)
-        if name in getattr(mod, "__all__", ()) and name in vars(mod):
-            return info.name
-    raise _error(f"no module of railride defines {name}")
+def on_page_content(html: str, page: Any, **kwargs: Any) -> str:
+    """Sphinx markup of the docstrings (roles, footnotes) as plain text on the API pages."""
+    if not page.file.src_uri.startswith("reference/"):
+        return html
+    html = _ROLE.sub(lambda m: f"<code>{m.group(1)}</code>", html)
+    html = re.sub(r"\[(\d+)\]_", r"[\1]", html)
+    return re.sub(r"<p>\.\. \[(\d+)\]", r"<p>[\1]", html)
 
 
 def _reference(files: Any, config: Any) -> None:
@@ -284,7 +290,8 @@ def _reference(files: Any, config: Any) -> None:
         if not page.startswith("reference/") or files.get_file_from_path(page):
             continue
         module = page.removeprefix("reference/").removesuffix(".md")
-        content = _top_level() if module == "railride" else f"::: {module}\n"
+        body = _top_level() if module == "railride" else f"::: {module}\n"
+        content = f"---\ntitle: {module}\n---\n\n{body}"
         files.append(File.generated(config, page, content=content))
 
 

@@ -1,7 +1,8 @@
 """A flexible car body
 
-A long, light car body bends: its first vertical bending mode can fall in the 8-12 Hz
-range where passengers are most sensitive to vertical vibration. railride models the
+A long, light car body bends: its first vertical bending mode can fall near 10 Hz, where
+the comfort weighting Wb of ISO 8041-1 counts vibration most (the [comfort
+example](comfort.md) draws it). railride models the
 body as a free-free Euler-Bernoulli beam on top of its rigid bounce and pitch
 ([the flexible car body](../flexible.md)); in a vehicle file it is the table
 `[carbody.flexibility]` (`examples/flexible_vehicle.toml`). This example adds the bending

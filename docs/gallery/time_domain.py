@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import railride
+from railride.comfort.vehicle import comfort
 
 track = railride.paper_track()
 band = (2 * np.pi / 100.0, 2 * np.pi / 1.5)  # rad/m
@@ -47,8 +48,6 @@ ax = run.plot(seconds=10.0)
 # The Wb-weighted acceleration in 5-s blocks, the 95th percentile of the block RMS values
 # over each 5-min record, `N_VZ = 6 a_ZP95`; beside it the simplified `N = 6 a_wb` from
 # the frequency domain, `railride.comfort.vehicle.comfort`.
-from railride.comfort.vehicle import comfort
-
 td = run.comfort_en12299()
 fd = comfort(v, 160 / 3.6, run.x)
 for xi, t, n, n95 in zip(run.x, td, fd.comfort_index_n, fd.comfort_index_n_p95, strict=True):
