@@ -34,15 +34,16 @@ __all__ = [
 ]
 
 import dataclasses
+import math
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import scipy.optimize
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import InputError, check_work
+from .errors import InputError, RailrideWarning, check_speed, check_work
 from .model import _ResultMixin
 from .spectra import DEFAULT_BAND, Band
 from .sweep import SweepSpec, run_sweep, sweep_block
@@ -227,6 +228,8 @@ def robust_damping(
     else:
         i, j = np.unravel_index(np.argmin(grid_obj), obj.shape)
         z0 = np.array([zp[i], zs[j]])
+        import scipy.optimize
+
         step = np.array([zp[1] - zp[0], zs[1] - zs[0]])
         res = scipy.optimize.minimize(
             penalised, z0, method="Nelder-Mead",
@@ -329,8 +332,15 @@ class SobolResult(_ResultMixin):
     first_order, total : ndarray
         ``S_i`` and ``S_Ti`` [-].
     first_order_conf, total_conf : ndarray
-        Half-widths of 95 % bootstrap intervals [-].
+        Half-widths of the 95 % bootstrap intervals [-]: 1.96 times the standard deviation
+        of each index over ``bootstrap`` resamples of the base samples, drawn with
+        replacement (the normal approximation; :attr:`interval` says so in words).
     n_evaluations : int
+        Evaluations of the function, ``n_samples (d + 2)``.
+    n_samples : int
+        Base samples ``N``.
+    bootstrap : int
+        Bootstrap resamples behind the intervals.
     """
 
     names: tuple[str, ...]
@@ -339,6 +349,8 @@ class SobolResult(_ResultMixin):
     first_order_conf: NDArray[np.float64]
     total_conf: NDArray[np.float64]
     n_evaluations: int
+    n_samples: int = 0
+    bootstrap: int = 0
 
     def _summary(self) -> list[tuple[str, str]]:
         return [(name, f"(S {s:.3g} +/- {sc:.2g}, ST {t:.3g} +/- {tc:.2g})")
@@ -346,6 +358,38 @@ class SobolResult(_ResultMixin):
                                               self.first_order_conf, self.total,
                                               self.total_conf, strict=False)
                 ] + [("n_evaluations", str(self.n_evaluations))]
+
+    @property
+    def interval(self) -> str:
+        """What the ``+-`` of the indices is, in words."""
+        return ("half-width of the 95 % bootstrap interval: 1.96 standard deviations of "
+                f"the index over {self.bootstrap} resamples (with replacement) of the "
+                f"{self.n_samples} base samples")
+
+    def instability(self) -> list[str]:
+        """Why the indices are not stable at this sample count (empty when they are).
+
+        An index is not resolved when its 95 % half-width is wider than the index itself
+        (or than 0.05, for an index near zero); a first-order index above its total
+        index by more than their intervals is sampling error (``S_i <= S_Ti`` holds
+        exactly).
+        """
+        reasons = []
+        for name, s, sc, t, tc in zip(self.names, self.first_order, self.first_order_conf,
+                                      self.total, self.total_conf, strict=True):
+            if s - t > max(sc, tc):
+                reasons.append(f"the first-order index of {name} ({s:.3f}) is above its "
+                               f"total index ({t:.3f}) beyond their intervals")
+            for kind, value, conf in (("first-order", s, sc), ("total", t, tc)):
+                if conf > max(abs(value), 0.05):
+                    reasons.append(f"the 95 % interval of the {kind} index of {name} "
+                                   f"(+-{conf:.3g}) is wider than the index ({value:.3f})")
+        return reasons
+
+    @property
+    def stable(self) -> bool:
+        """No reason in :meth:`instability`."""
+        return not self.instability()
 
     def plot(self, ax: Axes | None = None, **kwargs: Any) -> Axes:
         """First-order and total indices as bars with their 95 % intervals; returns the
@@ -356,13 +400,15 @@ class SobolResult(_ResultMixin):
 
 
 def sobol_indices(
-    func: Callable[[NDArray[np.float64]], float],
+    func: Callable[[NDArray[np.float64]], Any],
     bounds: Sequence[tuple[float, float]],
     names: Sequence[str] | None = None,
     *,
     n: int = 256,
     seed: int = 0,
     bootstrap: int = 200,
+    batch: bool = False,
+    warn: bool = True,
 ) -> SobolResult:
     """First-order and total Sobol indices of ``func`` over independent uniform inputs.
 
@@ -370,6 +416,32 @@ def sobol_indices(
     (``A`` with column ``i`` from ``B``); ``S_i = mean(f_B (f_ABi - f_A)) / V`` and
     ``S_Ti = mean((f_A - f_ABi)^2) / (2 V)`` [1]_ (Table 2, (b) and (f)); ``n (d + 2)``
     evaluations.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(p)`` of one parameter set ``p`` (shape ``(d,)``) gives the output, or with
+        ``batch`` ``func(P)`` of all of them (shape ``(m, d)``) gives the ``m`` outputs.
+    bounds : sequence of (float, float)
+        The interval of each parameter (in its own unit).
+    names : sequence of str, optional
+        Names of the parameters (default ``p0, p1, ...``).
+    n : int
+        Base samples ``N`` (>= 8).
+    seed : int
+        Seed of the scrambled Sobol points and of the bootstrap.
+    bootstrap : int
+        Resamples behind the 95 % intervals.
+    batch : bool
+        Call ``func`` once with every parameter set (the same numbers, one call).
+    warn : bool
+        A :class:`railride.errors.RailrideWarning` (one line) when the indices are not
+        stable at this sample count (:meth:`SobolResult.instability`).
+
+    Returns
+    -------
+    SobolResult
+        The indices [-] and the half-widths of their 95 % bootstrap intervals [-].
 
     Examples
     --------
@@ -384,6 +456,9 @@ def sobol_indices(
     d = len(bounds)
     if d < 1 or n < 8:
         raise InputError([("n", f"need at least one parameter and n >= 8, got d={d}, n={n}")])
+    if not isinstance(bootstrap, (int, np.integer)) or isinstance(bootstrap, bool) \
+            or bootstrap < 2:
+        raise InputError([("bootstrap", f"must be an integer >= 2, got {bootstrap!r}")])
     lo = np.array([b[0] for b in bounds], dtype=float)
     hi = np.array([b[1] for b in bounds], dtype=float)
     if np.any(~np.isfinite(lo)) or np.any(~np.isfinite(hi)) or np.any(hi <= lo):
@@ -391,13 +466,21 @@ def sobol_indices(
     base = qmc.Sobol(d=2 * d, scramble=True, seed=seed).random(n)
     a = lo + (hi - lo) * base[:, :d]
     b = lo + (hi - lo) * base[:, d:]
-    f_a = np.array([func(p) for p in a])
-    f_b = np.array([func(p) for p in b])
-    f_ab = np.empty((d, n))
+    abs_ = []
     for i in range(d):
         ab = a.copy()
         ab[:, i] = b[:, i]
-        f_ab[i] = [func(p) for p in ab]
+        abs_.append(ab)
+    points = np.concatenate([a, b, *abs_])  # (n (d + 2), d)
+    if batch:
+        values = np.asarray(func(points), dtype=float).reshape(-1)
+        if values.size != points.shape[0]:
+            raise InputError([("func", f"with batch=True must return one value per "
+                                       f"parameter set ({points.shape[0]}), got "
+                                       f"{values.size}")])
+    else:
+        values = np.array([func(p) for p in points], dtype=float)
+    f_a, f_b, f_ab = values[:n], values[n:2 * n], values[2 * n:].reshape(d, n)
 
     def estimate(idx: NDArray[np.int64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         fa, fb, fab = f_a[idx], f_b[idx], f_ab[:, idx]
@@ -413,18 +496,27 @@ def sobol_indices(
     boots = [estimate(rng.integers(0, n, n)) for _ in range(bootstrap)]
     s1b = np.array([x[0] for x in boots])
     stb = np.array([x[1] for x in boots])
-    return SobolResult(
+    result = SobolResult(
         names=tuple(names) if names is not None else tuple(f"p{i}" for i in range(d)),
         first_order=s1, total=st,
         first_order_conf=1.96 * s1b.std(axis=0), total_conf=1.96 * stb.std(axis=0),
-        n_evaluations=n * (d + 2),
+        n_evaluations=n * (d + 2), n_samples=int(n), bootstrap=int(bootstrap),
     )
+    reasons = result.instability() if warn else []
+    if reasons:
+        more = f" (and {len(reasons) - 1} more)" if len(reasons) > 1 else ""
+        warnings.warn(f"{n} samples are too few for stable Sobol indices: {reasons[0]}{more}; "
+                      "the intervals narrow like 1/sqrt(samples) (--samples)",
+                      RailrideWarning, stacklevel=2)
+    return result
 
+
+#: Estimated time of one optimisation of the sensitivity study [s]: all of them are run
+#: together (``_population_optima``), about 5 ms each on 2 cores; the estimate errs on the
+#: safe side.
+_SECONDS_PER_OPTIMUM = 0.02
 
 #: Parameters of :func:`optimum_sensitivity`: vehicle field names.
-#: Estimated time of one optimisation of the sensitivity study [s] (measured about 0.1 s).
-_SECONDS_PER_OPTIMUM = 0.2
-
 SENSITIVITY_PARAMETERS = ("carbody_mass", "bogie_mass", "primary_stiffness",
                           "secondary_stiffness")
 
@@ -441,8 +533,40 @@ def optimum_sensitivity(
     parameters: Sequence[str] = SENSITIVITY_PARAMETERS,
 ) -> SobolResult:
     """Sobol indices of the optimal secondary damping ratio (at ``target``) against masses
-    and stiffnesses, each uniform within ``+-spread`` of its nominal value."""
-    from .optimize import optimal_damping, parse_target
+    and stiffnesses, each uniform within ``+-spread`` of its nominal value.
+
+    Each sample's optimum is that of :func:`railride.optimize.optimal_damping` (a grid of
+    12 ratios on ``(0, 1]``, then a bounded Brent search to ``1e-4``, without the band
+    check); the ``n (d + 2)`` optima are searched together (``_population_optima``), which
+    gives the same optima as one at a time.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The nominal design; its damping ratios are kept for every sample.
+    speed_kmh : float
+        Speed [km/h].
+    target : str
+        ``"centre"``, ``"above-bogie"`` or ``"x=X"`` (X in m): the car body point whose
+        optimal ``zeta_c`` is studied.
+    band : Band
+        Integration band (default 0.4-80 Hz).
+    spread : float
+        Each parameter uniform within ``+-spread`` (a fraction, 0 to 1) of its value.
+    n : int
+        Base samples ``N`` (``N (d + 2)`` optimisations).
+    seed : int
+        Seed of the samples and of the bootstrap.
+    parameters : sequence of str
+        Vehicle fields varied (:data:`SENSITIVITY_PARAMETERS`).
+
+    Returns
+    -------
+    SobolResult
+        Indices [-] of the optimal ``zeta_c`` and their 95 % bootstrap half-widths [-];
+        a :class:`railride.errors.RailrideWarning` when they are not stable.
+    """
+    from .optimize import parse_target
 
     if parse_target(target, vehicle).kind == "primary":
         raise InputError([("target", "the sensitivity study is of the optimal secondary "
@@ -454,19 +578,469 @@ def optimum_sensitivity(
                                              f"{', '.join(SENSITIVITY_PARAMETERS)}")])
     if not 0 < spread < 1:
         raise InputError([("spread", f"must be between 0 and 1, got {spread!r}")])
+    speed = check_speed(speed_kmh / 3.6)
     nominal = [getattr(vehicle, p) for p in parameters]
     zeta_b, zeta_c = vehicle.primary_damping_ratio, vehicle.secondary_damping_ratio
 
-    def optimum(values: NDArray[np.float64]) -> float:
-        changes = dict(zip(parameters, map(float, values), strict=True))
-        v = dataclasses.replace(vehicle, **changes)  # type: ignore[arg-type]
-        v = v.with_damping_ratios(primary=zeta_b, secondary=zeta_c)
-        return optimal_damping(v, speed_kmh / 3.6, target, band=band, n_grid=12,
-                               band_sensitivity=False,
-                               xtol=1e-4).damping_ratio
+    def optima(values: NDArray[np.float64]) -> NDArray[np.float64]:
+        designs = []
+        for row in values:
+            changes = dict(zip(parameters, map(float, row), strict=True))
+            v = dataclasses.replace(vehicle, **changes)  # type: ignore[arg-type]
+            designs.append(v.with_damping_ratios(primary=zeta_b, secondary=zeta_c))
+        x = [parse_target(target, v).x for v in designs]
+        z, _ = _population_optima(designs, speed, x, band=band, n_grid=12, xtol=1e-4)
+        return z
 
     bounds = [(x * (1 - spread), x * (1 + spread)) for x in nominal]
     check_work(f"Sobol indices from {n} samples ({n * (len(parameters) + 2)} optimisations)",
                seconds=n * (len(parameters) + 2) * _SECONDS_PER_OPTIMUM,
                change="lower the sample count (--samples)")
-    return sobol_indices(optimum, bounds, parameters, n=n, seed=seed)
+    return sobol_indices(optima, bounds, parameters, n=n, seed=seed, batch=True)
+
+
+# -- the optimal secondary damping of a population of designs ---------------------------
+#
+# optimal_damping, one design at a time, evaluates the criterion on a grid of damping
+# ratios and refines the best grid point by a bounded Brent search; each evaluation is an
+# elimination of the dynamic stiffness at every quadrature node. For a population of
+# designs the same search is run here on all of them at once, on the same quadrature
+# nodes, weights and level, so that it gives the same optima (to rounding):
+#
+# * the secondary dampers enter the damping matrix as zeta_c dC with dC = U G U^T of low
+#   rank (one term per damper, found from the model), so with Z_ref the dynamic
+#   stiffness at a reference ratio zeta_ref, Woodbury's identity gives the output at any
+#   zeta_c from one elimination per design and node:
+#
+#       H = P - Q D (I + S D)^-1 Y,  D = i omega (zeta_c - zeta_ref) G,
+#       P = rows Z_ref^-1 b, Q = rows Z_ref^-1 U, S = U^T Z_ref^-1 U, Y = U^T Z_ref^-1 b,
+#
+#   with b = (K_u + i omega C_u) u the axle inputs;
+# * the bounded Brent search (:func:`_bounded_brent`) is scipy's, step for step, on
+#   arrays: every iteration evaluates the designs still searching in one call.
+#
+# Designs where the structure does not hold (a damping not linear in the ratio, a
+# quadrature that does not converge, the work limits) are passed to optimal_damping.
+
+#: Designs searched together (their eliminations are kept: about 150 bytes per node each).
+_POPULATION_CHUNK = 64
+#: (design, node) systems per elimination call: bounds its working memory.
+_ELIMINATION_SYSTEMS = 2**17
+#: Highest quadrature level of the convergence loop (that of ``converged_mean_square``).
+_MAX_LEVEL = 7
+
+
+@dataclass(frozen=True)
+class _Elimination:
+    """Woodbury's identity for designs of one speed, layout and quadrature level, reduced
+    to four arrays per design and node: with ``K = S D_1`` (``D_1 = i omega G``, at most
+    two damper directions) and ``dz = zeta_c - zeta_ref``, the inverse of ``I + dz K`` is
+    ``(I + dz adj K) / det`` with ``det = 1 + dz tr K + dz^2 det K`` (the adjugate of a
+    2 x 2 matrix is linear), so
+
+        H = P - dz (N_1 + dz N_2) / (1 + dz tr K + dz^2 det K),
+        N_1 = Q D_1 Y,  N_2 = Q D_1 adj(K) Y,
+
+    at the nodes ``omega`` [rad/s] with quadrature weights ``weight`` (``omega^4 G |W|^2``
+    included)."""
+
+    omega: NDArray[np.float64]
+    weight: NDArray[np.float64]
+    p: NDArray[np.complex128]  # (m, F)
+    n1: NDArray[np.complex128]
+    n2: NDArray[np.complex128]
+    tau: NDArray[np.complex128]
+    delta: NDArray[np.complex128]
+    z_ref: float
+    level: int
+
+    def take(self, keep: NDArray[np.int64]) -> _Elimination:
+        return dataclasses.replace(self, p=self.p[keep], n1=self.n1[keep], n2=self.n2[keep],
+                                   tau=self.tau[keep], delta=self.delta[keep])
+
+    def mean_square(self, rows: NDArray[np.int64], z: NDArray[np.float64]
+                    ) -> NDArray[np.float64]:
+        """The weighted mean square of design ``rows[k]`` at secondary damping ratio
+        ``z[k]`` [(m/s^2)^2]."""
+        dz = (np.asarray(z, dtype=float) - self.z_ref)[:, None]
+        a1 = dz / (1.0 + dz * (self.tau[rows] + dz * self.delta[rows]))
+        h = self.p[rows] - a1 * (self.n1[rows] + dz * self.n2[rows])
+        return np.asarray((h.real**2 + h.imag**2) @ self.weight)
+
+
+def _eliminate(k: NDArray[np.float64], m: NDArray[np.float64], c: NDArray[np.float64],
+               ku: NDArray[np.float64], cu: NDArray[np.float64],
+               rows: NDArray[np.float64], u_mat: NDArray[np.float64],
+               gains: NDArray[np.float64], omega: NDArray[np.float64],
+               u: NDArray[np.complex128]) -> tuple[NDArray[np.complex128], ...]:
+    """``P, N_1, N_2, tr K, det K`` of :class:`_Elimination`, each ``(D, F)``, of designs
+    with matrices ``k, m, c (D, n, n)`` (``c`` at the reference damping), ``ku, cu (D, n,
+    A)``, output rows ``rows (D, n)``, damper directions ``u_mat (D, n, 2)`` and gains
+    ``gains (D, 2)`` at the nodes ``omega`` with axle inputs ``u (F, A)``: one
+    :func:`railride.linalg.solve_pattern` call for every design and node (systems with a
+    small pivot solved again by LAPACK)."""
+    from .linalg import solve_pattern
+
+    n_d, n, _ = k.shape
+    n_f = omega.size
+    iw = (1j * omega)[None, :]
+    w2 = (omega**2)[None, :]
+    z = {}
+    for i, j in zip(*np.nonzero(np.any((k != 0) | (m != 0) | (c != 0), axis=0)), strict=True):
+        e = np.empty((n_d, n_f), dtype=complex)
+        e.real = k[:, i, j, None] - w2 * m[:, i, j, None]
+        e.imag = omega[None, :] * c[:, i, j, None]
+        z[(int(i), int(j))] = e.ravel()
+    rhs = []
+    for i in range(n):
+        r = np.empty((3, n_d, n_f), dtype=complex)
+        r[0] = 0.0
+        for a in np.nonzero(np.any((ku[:, i] != 0) | (cu[:, i] != 0), axis=0))[0]:
+            r[0] += (ku[:, i, a, None] + iw * cu[:, i, a, None]) * u[None, :, a]
+        r[1:] = u_mat[:, i, :].T[:, :, None]
+        rhs.append(r.reshape(3, -1))
+    sol, suspect = solve_pattern(z, list(rhs), n)
+    if np.any(suspect):
+        idx = np.nonzero(suspect)[0]
+        d_idx, f_idx = np.divmod(idx, n_f)
+        zd = (k[d_idx] - (omega[f_idx] ** 2)[:, None, None] * m[d_idx]
+              + (1j * omega[f_idx])[:, None, None] * c[d_idx])
+        rd = np.stack([rh[:, idx] for rh in rhs], axis=-1)  # (3, S, n)
+        xd = np.linalg.solve(zd[None], rd[..., None])[..., 0]  # (3, S, n)
+        for i in range(n):
+            sol[i] = sol[i].copy()
+            sol[i][:, idx] = xd[..., i]
+
+    def combine(weights: NDArray[np.float64], j: int) -> NDArray[np.complex128]:
+        """``sum_k weights[:, k] x_k`` of right-hand side ``j``, ``(D, F)``."""
+        out = np.zeros((n_d, n_f), dtype=complex)
+        for kk in np.nonzero(np.any(weights != 0, axis=0))[0]:
+            out += weights[:, kk, None] * sol[kk][j].reshape(n_d, n_f)
+        return out
+
+    p = combine(rows, 0)
+    q = [combine(rows, 1 + j) for j in range(2)]
+    y = [combine(u_mat[:, :, i], 0) for i in range(2)]
+    s = [[combine(u_mat[:, :, i], 1 + j) for j in range(2)] for i in range(2)]
+    d1 = [iw * gains[:, j, None] for j in range(2)]  # (D, F)
+    kk = [[s[i][j] * d1[j] for j in range(2)] for i in range(2)]  # K = S D_1
+    tau = kk[0][0] + kk[1][1]
+    delta = kk[0][0] * kk[1][1] - kk[0][1] * kk[1][0]
+    qd = [q[j] * d1[j] for j in range(2)]
+    n1 = qd[0] * y[0] + qd[1] * y[1]
+    adj = [[kk[1][1], -kk[0][1]], [-kk[1][0], kk[0][0]]]
+    n2 = sum(qd[i] * adj[i][j] * y[j] for i in range(2) for j in range(2))
+    return p, n1, np.asarray(n2), tau, delta
+
+
+def _bounded_brent(
+    func: Callable[[NDArray[np.int64], NDArray[np.float64]], NDArray[np.float64]],
+    lo: NDArray[np.float64],
+    hi: NDArray[np.float64],
+    xatol: float,
+    maxiter: int = 500,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
+    """``scipy.optimize.minimize_scalar(method="bounded")`` on many problems at once.
+
+    The same iteration as scipy's (Brent's parabolic interpolation and golden sections on
+    ``[lo, hi]``, absolute tolerance ``xatol``, at most ``maxiter`` evaluations), step for
+    step and element by element, so that it takes the same steps and returns the same
+    points; ``func(idx, x)`` gives the objective of problems ``idx`` at ``x``, all the
+    problems still searching in one call.
+
+    Returns
+    -------
+    x, fun : ndarray
+        The minimisers and the objective there.
+    nfev : ndarray of int
+        Evaluations of each problem.
+    """
+    sqrt_eps = math.sqrt(2.2e-16)
+    golden_mean = 0.5 * (3.0 - math.sqrt(5.0))
+    a, b = np.array(lo, dtype=float), np.array(hi, dtype=float)
+    xf = a + golden_mean * (b - a)
+    fulc, nfc = xf.copy(), xf.copy()
+    rat = np.zeros_like(xf)
+    e = np.zeros_like(xf)
+    fx = np.asarray(func(np.arange(xf.size), xf), dtype=float)
+    ffulc, fnfc = fx.copy(), fx.copy()
+    num = np.ones(xf.size, dtype=np.int64)
+    xm = 0.5 * (a + b)
+    tol1 = sqrt_eps * np.abs(xf) + xatol / 3.0
+    tol2 = 2.0 * tol1
+    todo = np.abs(xf - xm) > (tol2 - 0.5 * (b - a))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        while np.any(todo):
+            k = np.nonzero(todo)[0]
+            ak, bk, xfk, fxk = a[k], b[k], xf[k], fx[k]
+            nfck, fnfck, fulck, ffulck = nfc[k], fnfc[k], fulc[k], ffulc[k]
+            ek, ratk, xmk, t1, t2 = e[k], rat[k], xm[k], tol1[k], tol2[k]
+            # parabolic fit
+            parabolic = np.abs(ek) > t1
+            r = (xfk - nfck) * (fxk - ffulck)
+            q = (xfk - fulck) * (fxk - fnfck)
+            p = (xfk - fulck) * q - (xfk - nfck) * r
+            q = 2.0 * (q - r)
+            p = np.where(q > 0.0, -p, p)
+            q = np.abs(q)
+            accept = (parabolic & (np.abs(p) < np.abs(0.5 * q * ek)) & (p > q * (ak - xfk))
+                      & (p < q * (bk - xfk)))
+            rat_p = np.where(accept, (p + 0.0) / np.where(accept, q, 1.0), 0.0)
+            x_p = xfk + rat_p
+            near = ((x_p - ak) < t2) | ((bk - x_p) < t2)
+            si = np.sign(xmk - xfk) + ((xmk - xfk) == 0)
+            rat_p = np.where(near, t1 * si, rat_p)
+            # golden section where the parabola is not accepted
+            e_golden = np.where(xfk >= xmk, ak - xfk, bk - xfk)
+            ek = np.where(accept, ratk, e_golden)
+            ratk = np.where(accept, rat_p, golden_mean * e_golden)
+            si = np.sign(ratk) + (ratk == 0)
+            x = xfk + si * np.maximum(np.abs(ratk), t1)
+            fu = np.asarray(func(k, x), dtype=float)
+            num[k] += 1
+            better = fu <= fxk
+            a[k] = np.where(better, np.where(x >= xfk, xfk, ak), np.where(x < xfk, x, ak))
+            b[k] = np.where(better, np.where(x >= xfk, bk, xfk), np.where(x < xfk, bk, x))
+            first = ~better & ((fu <= fnfck) | (nfck == xfk))
+            second = ~better & ~first & ((fu <= ffulck) | (fulck == xfk) | (fulck == nfck))
+            fulc[k] = np.where(better | first, nfck, np.where(second, x, fulck))
+            ffulc[k] = np.where(better | first, fnfck, np.where(second, fu, ffulck))
+            nfc[k] = np.where(better, xfk, np.where(first, x, nfck))
+            fnfc[k] = np.where(better, fxk, np.where(first, fu, fnfck))
+            xf[k] = np.where(better, x, xfk)
+            fx[k] = np.where(better, fu, fxk)
+            e[k], rat[k] = ek, ratk
+            xm[k] = 0.5 * (a[k] + b[k])
+            tol1[k] = sqrt_eps * np.abs(xf[k]) + xatol / 3.0
+            tol2[k] = 2.0 * tol1[k]
+            todo[k] = (np.abs(xf[k] - xm[k]) > (tol2[k] - 0.5 * (b[k] - a[k]))) & (
+                num[k] < maxiter)
+    return xf, fx, num
+
+
+def _layout(model: Any) -> tuple[Any, ...]:
+    return (model.dof_names, tuple(np.round(model.axle_positions, 12).tolist()))
+
+
+def _chunk_optima(
+    vehicles: Sequence[Vehicle],
+    x: Sequence[float],
+    speed: float,
+    limits: tuple[float, float],
+    track: TrackSpectrum,
+    mode: str,
+    crit: tuple[Any, Any, str],
+    bounds: tuple[float, float],
+    grid: NDArray[np.float64],
+    xtol: float,
+    rtol: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """The optima of designs of one speed and layout (``_optimum`` of
+    :mod:`railride.optimize` on each): ``(damping ratio, criterion, done)``; designs not
+    ``done`` are left to ``optimal_damping``."""
+    from .errors import WorkLimitError
+    from .model import build_model
+    from .response import axle_inputs, output_rows
+    from .spectra import (
+        _NO_FILTER_MAX_WIDTH,
+        _check_quadrature_work,
+        filter_period,
+        node_count,
+        quadrature_nodes,
+    )
+
+    weighting, transform, _ = crit
+    lo, hi = bounds
+    n_d = len(vehicles)
+    z_ref = 0.5 * (float(grid[0]) + float(grid[-1]))
+    models = [[build_model(v.with_damping_ratios(secondary=z)) for v in vehicles]
+              for z in (0.0, 1.0, z_ref)]
+    m0, m1, mr = ({name: np.stack([getattr(mo, name) for mo in ms]) for name in
+                   ("mass", "stiffness", "damping", "input_stiffness", "input_damping")}
+                  for ms in models)
+    rows = np.stack([output_rows(mo, v, [xi], bogie_pitch=False)[0]
+                     for mo, v, xi in zip(models[0], vehicles, x, strict=True)])
+    dc = m1["damping"] - m0["damping"]
+    done = np.ones(n_d, dtype=bool)
+    for name in ("mass", "stiffness", "input_stiffness", "input_damping"):
+        done &= np.all(m1[name] == m0[name], axis=(1, 2)) & np.all(mr[name] == m0[name],
+                                                                    axis=(1, 2))
+    done &= np.all(np.isclose(mr["damping"], m0["damping"] + z_ref * dc, rtol=1e-13, atol=0.0),
+                   axis=(1, 2))
+    done &= np.all(np.isclose(dc, dc.transpose(0, 2, 1), rtol=1e-13, atol=0.0), axis=(1, 2))
+    lam, vec = np.linalg.eigh(dc)
+    big = np.abs(lam) > 1e-12 * np.maximum(np.abs(lam).max(axis=1, keepdims=True), 1e-300)
+    done &= big.sum(axis=1) <= 2  # more dampers: optimal_damping
+    order = np.argsort(-np.abs(lam), axis=1)[:, :2]
+    u_mat = np.take_along_axis(vec, order[:, None, :], axis=2)
+    gains = np.where(np.take_along_axis(big, order, axis=1),
+                     np.take_along_axis(lam, order, axis=1), 0.0)
+    axles = models[0][0].axle_positions
+    n_dof = len(models[0][0].dof_names)
+    period = filter_period(speed, axles) if mode == "geometric" else math.inf
+    max_width = _NO_FILTER_MAX_WIDTH if math.isinf(period) else min(0.25 * period, 1.0)
+
+    def eliminate(members: NDArray[np.int64], level: int) -> _Elimination:
+        f, wts = quadrature_nodes(limits[0], limits[1], max_width, level)
+        omega = 2 * np.pi * f
+        weight = 2.0 * wts * omega**4 * track.psd_angular_frequency(omega, speed)
+        if weighting is not None:
+            weight = weight * np.abs(np.asarray(weighting(f))) ** 2
+        u = axle_inputs(omega, speed, axles, mode)
+        parts = []
+        step = max(1, _ELIMINATION_SYSTEMS // max(f.size, 1))
+        for i0 in range(0, members.size, step):
+            sel = members[i0:i0 + step]
+            parts.append(_eliminate(m0["stiffness"][sel], m0["mass"][sel], mr["damping"][sel],
+                                    m0["input_stiffness"][sel], m0["input_damping"][sel],
+                                    rows[sel], u_mat[sel], gains[sel], omega, u))
+        p, n1, n2, tau, delta = (np.concatenate([part[i] for part in parts]) for i in range(5))
+        return _Elimination(omega=omega, weight=weight, p=p, n1=n1, n2=n2, tau=tau,
+                            delta=delta, z_ref=z_ref, level=level)
+
+    # the least damped grid point fixes the quadrature level (converged_mean_square)
+    owner: dict[int, tuple[_Elimination, int]] = {}  # design -> (elimination, its row)
+    active = np.nonzero(done)[0]
+    prev: NDArray[np.float64] | None = None
+    for level in range(_MAX_LEVEL + 1):
+        if active.size == 0:
+            break
+        try:
+            _check_quadrature_work(node_count(limits[0], limits[1], max_width, level), 1,
+                                   n_dof)
+        except WorkLimitError:
+            done[active] = False  # optimal_damping says what the limits stopped
+            break
+        el = eliminate(active, level)
+        cur = np.sqrt(el.mean_square(np.arange(active.size), np.full(active.size, grid[0])))
+        if not np.all(np.isfinite(cur)):
+            bad = ~np.isfinite(cur)
+            done[active[bad]] = False
+            keep = np.nonzero(~bad)[0]
+            active, el, cur = active[keep], el.take(keep), cur[keep]
+            prev = None if prev is None else prev[keep]
+        if prev is not None:
+            err = np.abs(cur - prev)
+            ok = (err <= rtol * np.maximum(cur, 1e-300)) | (err <= 1e-300)
+            if level == _MAX_LEVEL:
+                done[active[~ok]] = False  # not converged: optimal_damping warns
+            kept = el.take(np.nonzero(ok)[0])
+            for j, i in enumerate(active[ok]):
+                owner[int(i)] = (kept, j)
+            rest = np.nonzero(~ok)[0]
+            active, prev = active[rest], cur[rest]
+        else:
+            prev = cur
+    done[active] = False
+    members = np.array(sorted(owner), dtype=np.int64)
+    z_opt = np.full(n_d, np.nan)
+    v_opt = np.full(n_d, np.nan)
+    if members.size == 0:
+        return z_opt, v_opt, done
+    buckets: dict[int, list[int]] = {}
+    for i in members:
+        buckets.setdefault(id(owner[int(i)][0]), []).append(int(i))
+    for group in buckets.values():  # the grid evaluation's work check, as optimal_damping
+        n_nodes = node_count(limits[0], limits[1], max_width, owner[group[0]][0].level)
+        _check_quadrature_work(n_nodes, grid.size, n_dof)
+
+    def values(idx: NDArray[np.int64], z: NDArray[np.float64]) -> NDArray[np.float64]:
+        out = np.empty(idx.size)
+        ds = members[idx]
+        for group in buckets.values():
+            el = owner[group[0]][0]
+            sel = np.nonzero(np.isin(ds, group))[0]
+            if sel.size:
+                rows_ = np.array([owner[int(d)][1] for d in ds[sel]], dtype=np.int64)
+                ms = el.mean_square(rows_, z[sel])
+                out[sel] = [transform(float(a)) for a in np.sqrt(ms)]
+        return out
+
+    n_m = members.size
+    curve = np.stack([values(np.arange(n_m), np.full(n_m, zg)) for zg in grid], axis=1)
+    i = np.argmin(curve, axis=1)
+    a = np.where(i > 0, grid[np.maximum(i - 1, 0)], lo)
+    b = np.where(i < grid.size - 1, grid[np.minimum(i + 1, grid.size - 1)], hi)
+    xf, fx, _ = _bounded_brent(values, np.maximum(a, 1e-12), b, xtol)
+    best = curve[np.arange(n_m), i]
+    grid_wins = best < fx
+    z_opt[members] = np.where(grid_wins, grid[i], xf)
+    v_opt[members] = np.where(grid_wins, best, fx)
+    return z_opt, v_opt, done
+
+
+def _population_optima(
+    vehicles: Sequence[Vehicle],
+    speeds: ArrayLike,
+    x: ArrayLike,
+    *,
+    band: Band = DEFAULT_BAND,
+    track: TrackSpectrum | None = None,
+    filtering: str = "geometric",
+    bounds: tuple[float, float] = (0.0, 1.0),
+    n_grid: int = 20,
+    xtol: float = 1e-5,
+    rtol: float = 1e-6,
+    criterion: str = "rms",
+    wb: str = "Wb",
+    sperling_form: str = "amplitude",
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The optimal secondary damping ratio of each design at its car body point: what
+    :func:`railride.optimize.optimal_damping` (``band_sensitivity=False``) gives one
+    design at a time, for all of them at once.
+
+    Parameters
+    ----------
+    vehicles : sequence of Vehicle
+        The designs (their secondary damping is varied).
+    speeds : array_like, shape (n,)
+        Speed of each design [m/s].
+    x : array_like, shape (n,)
+        Car body point of each design [m].
+    band, track, filtering, bounds, n_grid, xtol, rtol, criterion, wb, sperling_form
+        As for :func:`railride.optimize.optimal_damping`.
+
+    Returns
+    -------
+    damping_ratio : ndarray, shape (n,)
+        The optimal ``zeta_c`` [-].
+    value : ndarray, shape (n,)
+        The criterion there (RMS [m/s^2], or the criterion's own unit).
+    """
+    from .comfort.vehicle import criterion as get_criterion
+    from .model import build_model
+    from .optimize import Target, _check_bounds, optimal_damping
+    from .response import check_filtering
+
+    crit = get_criterion(criterion, wb=wb, sperling_form=sperling_form)
+    track = paper_track() if track is None else track
+    lo, hi = _check_bounds(bounds, xtol)
+    mode = check_filtering(filtering)
+    vs = list(vehicles)
+    sp = np.broadcast_to(np.asarray(speeds, dtype=float), (len(vs),))
+    xs = np.broadcast_to(np.asarray(x, dtype=float), (len(vs),))
+    grid = np.linspace(lo if lo > 0 else hi / n_grid, hi, n_grid)
+    limits: dict[float, tuple[float, float]] = {}
+    groups: dict[tuple[Any, ...], list[int]] = {}
+    for i, v in enumerate(vs):
+        speed = check_speed(float(sp[i]))
+        if speed not in limits:
+            limits[speed] = band.limits(speed, track)
+        groups.setdefault((speed, _layout(build_model(v))), []).append(i)
+    z = np.full(len(vs), np.nan)
+    val = np.full(len(vs), np.nan)
+    for (speed, _), members in groups.items():
+        for i0 in range(0, len(members), _POPULATION_CHUNK):
+            idx = np.array(members[i0:i0 + _POPULATION_CHUNK])
+            zc, vc, ok = _chunk_optima([vs[i] for i in idx], xs[idx].tolist(), speed,
+                                       limits[speed], track, mode, crit, (lo, hi), grid,
+                                       xtol, rtol)
+            z[idx], val[idx] = zc, vc
+            for i in idx[~ok]:
+                r = optimal_damping(vs[i], speed, Target("carbody", float(xs[i])), band=band,
+                                    track=track, filtering=mode, bounds=bounds, n_grid=n_grid,
+                                    xtol=xtol, rtol=rtol, criterion=criterion,
+                                    band_sensitivity=False, wb=wb,
+                                    sperling_form=sperling_form)
+                z[i], val[i] = r.damping_ratio, r.rms
+    return z, val

@@ -4,6 +4,10 @@
   and Sperling's ``Wz`` against speed and position along the car body.
 * :func:`flexible_study`: how the optimal secondary damping and the comfort at the car
   body centre change with the first bending frequency of a flexible car body.
+
+Both results follow railride's result contract: ``plot(ax=None)`` returns the matplotlib
+axes it drew on, ``save(path)`` writes the figure the command line writes, ``to_csv``,
+``to_dict()`` and a short ``repr``.
 """
 
 from __future__ import annotations
@@ -11,21 +15,33 @@ from __future__ import annotations
 __all__ = ["ComfortMap", "FlexibleStudy", "comfort_map", "flexible_study"]
 
 import dataclasses
+import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, cast, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .comfort import en12299, sperling, weighting
-from .optimize import optimal_damping
+from .errors import InputError
+from .model import _ResultMixin
 from .spectra import DEFAULT_BAND, Band, rms
 from .track import TrackSpectrum, paper_track
 from .vehicle import Flexibility, Vehicle
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
-@dataclass(frozen=True)
-class ComfortMap:
+
+def _choice(name: str, value: str | None, allowed: tuple[str, ...]) -> None:
+    if value is not None and value not in allowed:
+        raise InputError([(name, f"must be one of {', '.join(allowed)}, got {value!r}")])
+
+
+@dataclass(frozen=True, repr=False)
+class ComfortMap(_ResultMixin):
     """Comfort indices on a (speed x position) grid.
 
     Attributes
@@ -61,30 +77,59 @@ class ComfortMap:
         return write_csv_atomic(path, ["speed_kmh", "x_m", "comfort_index_n", "sperling_wz"],
                                 data)
 
-    def plot(self, path: str | Path) -> Path:
-        """Both indices as maps over speed and position, with the EN 12299 class limits."""
-        from .plots import new_axes, save
+    _summary_fields = ("speed_kmh", "x", "zeta_primary", "zeta_secondary", "band")
 
-        fig, axes = new_axes(1, 2, figsize=(12, 4.5))
-        for ax, z, title, levels in (
-            (axes[0], self.comfort_index_n, "EN 12299 N = 6 $a_{wb}$ (simplified)",
-             [1.0, 2.0, 4.0, 5.0]),
-            (axes[1], self.sperling_wz, "Sperling $W_z$ (RMS form)", [1.5, 2.0, 2.5, 3.0]),
-        ):
-            mesh = ax.pcolormesh(self.speed_kmh, self.x, z.T, shading="gouraud",
-                                 cmap="viridis")
-            fig.colorbar(mesh, ax=ax)
-            cs = ax.contour(self.speed_kmh, self.x, z.T, levels=levels, colors="w",
-                            linewidths=0.8)
-            ax.clabel(cs, fontsize=7)
-            ax.set_xlabel("speed [km/h]")
-            ax.set_ylabel("x [m] (> 0: leading end)")
-            ax.set_title(title)
-        band = f", {self.band}" if self.band else ""
-        fig.suptitle("Comfort along the car body "
-                     f"($\\zeta_b$ = {self.zeta_primary:.3f}, $\\zeta_c$ = "
-                     f"{self.zeta_secondary:.3f}{band})")
-        return save(fig, path)
+    @overload
+    def plot(self, ax: Axes | None = None, index: str | None = None,
+             **kwargs: Any) -> Axes: ...
+
+    @overload
+    def plot(self, ax: str | os.PathLike[str], index: str | None = None,
+             **kwargs: Any) -> Path: ...
+
+    def plot(self, ax: Any = None, index: str | None = None, **kwargs: Any) -> Any:
+        """Both indices as maps over speed and position, with the EN 12299 class limits.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Draw the map of ``index`` alone into it; without it, a figure of both maps.
+            A file name in its place saves that figure there (as :meth:`save`) and returns
+            the path.
+        index : {"n", "wz"}, optional
+            EN 12299 ``N`` [-] (the default) or Sperling's ``Wz`` [-], with ``ax``.
+        **kwargs
+            Passed to :func:`railride.plots.plot_comfort_map`.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The (first) map's axes: speed [km/h] across, position ``x`` [m] up.
+        """
+        if isinstance(ax, (str, os.PathLike)):
+            return self.save(ax)
+        _choice("index", index, ("n", "wz"))
+        from .plots import plot_comfort_map
+
+        return plot_comfort_map(self, ax=ax, index=index, **kwargs)
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the figure of both maps (:meth:`plot` without ``ax``) as PNG.
+
+        Parameters
+        ----------
+        path : str or path
+            The PNG file, written atomically.
+
+        Returns
+        -------
+        Path
+            ``path``.
+        """
+        from . import plots
+
+        fig = plots.plot_comfort_map(self).figure  # a figure of its own, not a subfigure
+        return plots.save(cast("Figure", fig), Path(path))
 
 
 def comfort_map(
@@ -116,8 +161,8 @@ def comfort_map(
     )
 
 
-@dataclass(frozen=True)
-class FlexibleStudy:
+@dataclass(frozen=True, repr=False)
+class FlexibleStudy(_ResultMixin):
     """Optimal secondary damping and comfort at the centre against the first bending
     frequency.
 
@@ -151,28 +196,61 @@ class FlexibleStudy:
             data,
         )
 
-    def plot(self, path: str | Path) -> Path:
-        from .plots import PAPER_STYLES, new_axes, save
+    _summary_fields = ("bending_frequency_hz", "speed_kmh", "rigid_damping_ratio",
+                       "rigid_comfort_index_n")
 
-        fig, axes = new_axes(1, 2, figsize=(11, 4.2))
-        for j, kmh in enumerate(self.speed_kmh):
-            style = PAPER_STYLES.get(int(kmh), "-")
-            (line,) = axes[0].plot(self.bending_frequency_hz, self.optimal_damping_ratio[:, j],
-                                   style, marker="o", ms=3, label=f"{kmh:g} km/h")
-            axes[0].axhline(self.rigid_damping_ratio[j], color=line.get_color(), lw=0.6,
-                            alpha=0.6)
-            axes[1].plot(self.bending_frequency_hz, self.comfort_index_n[:, j], style,
-                         marker="o", ms=3, color=line.get_color(), label=f"{kmh:g} km/h")
-            axes[1].axhline(self.rigid_comfort_index_n[j], color=line.get_color(), lw=0.6,
-                            alpha=0.6)
-        axes[0].set_ylabel("optimal secondary damping ratio $\\zeta_c$ [-]")
-        axes[1].set_ylabel("EN 12299 N = 6 $a_{wb}$ at the centre [-]")
-        for ax in axes:
-            ax.set_xlabel("first bending frequency of the car body [Hz]")
-            ax.grid(True, alpha=0.3)
-            ax.legend(fontsize=8)
-        fig.suptitle("Beyond the paper: flexible car body (thin lines: rigid body)")
-        return save(fig, path)
+    @overload
+    def plot(self, ax: Axes | None = None, quantity: str | None = None,
+             **kwargs: Any) -> Axes: ...
+
+    @overload
+    def plot(self, ax: str | os.PathLike[str], quantity: str | None = None,
+             **kwargs: Any) -> Path: ...
+
+    def plot(self, ax: Any = None, quantity: str | None = None, **kwargs: Any) -> Any:
+        """The optimal ``zeta_c`` and ``N`` at the centre against the bending frequency,
+        one line per speed, the rigid car body's values as flat lines.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Draw the panel of ``quantity`` alone into it; without it, a figure of both
+            panels. A file name in its place saves that figure there (as :meth:`save`) and
+            returns the path.
+        quantity : {"damping", "comfort"}, optional
+            The optimal ``zeta_c`` [-] (the default) or EN 12299 ``N`` [-], with ``ax``.
+        **kwargs
+            Passed to :func:`railride.plots.plot_flexible_study`.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The (first) panel's axes: the first bending frequency [Hz] across.
+        """
+        if isinstance(ax, (str, os.PathLike)):
+            return self.save(ax)
+        _choice("quantity", quantity, ("damping", "comfort"))
+        from .plots import plot_flexible_study
+
+        return plot_flexible_study(self, ax=ax, quantity=quantity, **kwargs)
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the figure of both panels (:meth:`plot` without ``ax``) as PNG.
+
+        Parameters
+        ----------
+        path : str or path
+            The PNG file, written atomically.
+
+        Returns
+        -------
+        Path
+            ``path``.
+        """
+        from . import plots
+
+        fig = plots.plot_flexible_study(self).figure  # a figure of its own, not a subfigure
+        return plots.save(cast("Figure", fig), Path(path))
 
 
 def flexible_study(
@@ -188,29 +266,59 @@ def flexible_study(
 ) -> FlexibleStudy:
     """Optimal ``zeta_c`` by EN 12299 ``N`` at the centre, and that ``N``, for each first
     bending frequency and speed; the car body of ``vehicle`` made flexible (uniform beam
-    of ``length`` [m], modal damping ``bending_damping_ratio``)."""
+    of ``length``, modal damping ``bending_damping_ratio``).
+
+    Each optimum is that of :func:`railride.optimize.optimal_damping` (criterion
+    ``"comfort"``, bounds ``(0, 0.6]``, without the band check); all of them, the rigid
+    car body's included, are searched together (``railride.design._population_optima``),
+    which gives the same optima as one at a time.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The rigid design; its damping ratios are kept.
+    bending_frequencies_hz : array_like
+        First bending frequencies of the flexible car body [Hz].
+    speeds_kmh : array_like
+        Speeds [km/h].
+    band : Band
+        Integration band (default 0.4-80 Hz).
+    length : float
+        Car body length of the beam [m].
+    bending_damping_ratio : float
+        Modal damping ratio of the bending modes [-].
+    bending_modes : int
+        Bending modes kept.
+    track : TrackSpectrum, optional
+        Default: the paper's.
+
+    Returns
+    -------
+    FlexibleStudy
+        Optimal ``zeta_c`` [-] and ``N`` [-] for each frequency and speed, and the rigid
+        car body's.
+    """
+    from .design import _population_optima
+
     track = paper_track() if track is None else track
-
-    def best(v: Vehicle, kmh: float) -> tuple[float, float]:
-        r = optimal_damping(v, kmh / 3.6, "centre", band=band, track=track,
-                            criterion="comfort", bounds=(0.0, 0.6), band_sensitivity=False)
-        return r.damping_ratio, r.rms
-
     speeds = np.atleast_1d(np.asarray(speeds_kmh, dtype=float))
     freqs = np.atleast_1d(np.asarray(bending_frequencies_hz, dtype=float))
-    rigid = np.array([best(vehicle, float(kmh)) for kmh in speeds])
-    table = np.array([
-        [best(dataclasses.replace(vehicle, carbody_length=length,
-                                  flexibility=Flexibility(float(f), bending_damping_ratio,
-                                                          bending_modes)), float(kmh))
-         for kmh in speeds]
+    designs = [vehicle] + [
+        dataclasses.replace(vehicle, carbody_length=length,
+                            flexibility=Flexibility(float(f), bending_damping_ratio,
+                                                    bending_modes))
         for f in freqs
-    ])
+    ]
+    z, n = _population_optima([d for d in designs for _ in speeds],
+                              [kmh / 3.6 for _ in designs for kmh in speeds], 0.0, band=band,
+                              track=track, criterion="comfort", bounds=(0.0, 0.6))
+    z = z.reshape(len(designs), speeds.size)
+    n = n.reshape(len(designs), speeds.size)
     return FlexibleStudy(
         bending_frequency_hz=freqs,
         speed_kmh=speeds,
-        optimal_damping_ratio=table[:, :, 0],
-        comfort_index_n=table[:, :, 1],
-        rigid_damping_ratio=rigid[:, 0],
-        rigid_comfort_index_n=rigid[:, 1],
+        optimal_damping_ratio=z[1:],
+        comfort_index_n=n[1:],
+        rigid_damping_ratio=z[0],
+        rigid_comfort_index_n=n[0],
     )

@@ -63,7 +63,7 @@ def comfort_map_command(vehicle: Path | None, speeds: str, xs: str | None,
     with _status("the comfort map"):
         m = comfort_map(v, sp, x, band=band, track=track)
     _make_out(out)
-    files = [m.to_csv(out / "comfort_map.csv"), m.plot(out / "comfort_map.png")]
+    files = [m.to_csv(out / "comfort_map.csv"), m.save(out / "comfort_map.png")]
     data = {
         "speed_kmh": m.speed_kmh.tolist(),
         "x_m": m.x.tolist(),
@@ -129,7 +129,7 @@ def flexible_command(vehicle: Path | None, bending_hz: str, speeds: str, length_
                  "carbody_length": "--length-m"}
         raise InputError([(names.get(f, f), m) for f, m in err.problems]) from None
     _make_out(out)
-    files = [s.to_csv(out / "flexible_study.csv"), s.plot(out / "flexible_study.png")]
+    files = [s.to_csv(out / "flexible_study.csv"), s.save(out / "flexible_study.png")]
     data = {
         "bending_frequency_hz": s.bending_frequency_hz.tolist(),
         "speed_kmh": s.speed_kmh.tolist(),
