@@ -94,8 +94,13 @@ def _console(err: bool = False) -> Any:
     from rich.console import Console
 
     stream = sys.stderr if err else sys.stdout
-    width = None if stream.isatty() else 120
+    width = None if stream.isatty() else TABLE_WIDTH
     return Console(stderr=err, highlight=False, width=width, emoji=False)
+
+
+#: Columns of output when it is not a terminal (a terminal's own width otherwise); a table
+#: wider than this is printed one row at a time, as field / value pairs.
+TABLE_WIDTH = 100
 
 
 #: Version of the layout of every ``--json`` output (``schema_version`` in it).
@@ -583,11 +588,24 @@ def _table(
         return
     t = Table(title=escape(title), title_justify="left")
     for c in columns:
-        t.add_column(escape(c))
+        t.add_column(escape(c), overflow="fold")
     for r in rows:
         t.add_row(*(escape(str(cell)) for cell in r))
     con = _console()
-    con.print(t)
+    natural = con.measure(t, options=con.options.update_width(10_000)).maximum
+    if len(columns) > 2 and natural > con.width:
+        # too wide to read without wrapping cells: one small table per row instead
+        con.print(escape(title), soft_wrap=True)
+        for r in rows:
+            v = Table(title=escape(f"{columns[0]}: {r[0]}"), title_justify="left",
+                      show_header=False)
+            v.add_column(style="bold")
+            v.add_column(overflow="fold")
+            for c, cell in zip(columns[1:], r[1:], strict=False):
+                v.add_row(escape(c), escape(str(cell)))
+            con.print(v)
+    else:
+        con.print(t)
     for n in notes:
         con.print(f"note: {escape(n)}", soft_wrap=True)
 
