@@ -43,6 +43,16 @@ def free_free_roots(n: int) -> NDArray[np.float64]:
     Solved as ``cos(x) - 1/cosh(x) = 0`` (well scaled) by Brent's method in the brackets
     ``[(k + 1/2) pi - 0.5, (k + 1/2) pi + 0.5]``, ``k = 1 .. n``.
 
+    Parameters
+    ----------
+    n : int
+        Number of roots, at least 1.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The roots ``beta_k L`` [-], ascending.
+
     Examples
     --------
     >>> [round(float(r), 6) for r in free_free_roots(3)]
@@ -63,8 +73,22 @@ def free_free_roots(n: int) -> NDArray[np.float64]:
 
 
 def bending_stiffness(mass: float, length: float, first_frequency: float) -> float:
-    """``EI`` [N m^2] of a uniform beam of ``mass`` [kg] and ``length`` [m] whose first
-    free-free bending frequency is ``first_frequency`` [Hz]."""
+    """``EI`` of a uniform beam with a given first free-free bending frequency.
+
+    Parameters
+    ----------
+    mass : float
+        Beam mass [kg].
+    length : float
+        Beam length [m].
+    first_frequency : float
+        First free-free bending frequency [Hz].
+
+    Returns
+    -------
+    float
+        Bending stiffness ``EI`` [N m^2], ``(2 pi f_1)^2 (m / L) L^4 / (beta_1 L)^4``.
+    """
     mass = check_finite_positive("mass_kg", mass)
     length = check_finite_positive("length_m", length)
     first_frequency = check_finite_positive("first_bending_frequency_hz", first_frequency)
@@ -103,9 +127,22 @@ class BendingMode:
         return self.order % 2 == 1
 
     def shape(self, x: ArrayLike) -> NDArray[np.float64]:
-        """``phi(x)`` at ``x`` [m] from the centre, unit mean square over the length [-].
+        """The mode shape ``phi(x)``, scaled to a unit mean square over the length.
 
-        Outside ``[-L/2, L/2]`` the beam does not exist: such points raise.
+        Parameters
+        ----------
+        x : float or array_like
+            Positions [m] from the beam centre, within ``[-L/2, L/2]``.
+
+        Returns
+        -------
+        ndarray
+            ``phi(x)`` [-], the shape of ``x``.
+
+        Raises
+        ------
+        InputError
+            If a point lies outside ``[-L/2, L/2]``: the beam does not exist there.
         """
         xs = np.asarray(x, dtype=float)
         half = 0.5 * self.length
@@ -152,6 +189,11 @@ def bending_modes(
         Modal damping ratio of every bending mode [-].
     n : int
         Number of modes (symmetric and antisymmetric alternate).
+
+    Returns
+    -------
+    tuple of BendingMode
+        The modes, order 1 to ``n``.
     """
     length = check_finite_positive("length_m", length)
     first_frequency = check_finite_positive("first_bending_frequency_hz", first_frequency)

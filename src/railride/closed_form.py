@@ -64,7 +64,20 @@ class Parameters:
 
 
 def parameters(vehicle: Vehicle) -> Parameters:
-    """Eq. (14) of [1]_ for a vehicle."""
+    """Eq. (14) of [1]_ for a vehicle.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        A vehicle of the paper's layout (rigid, symmetric).
+
+    Returns
+    -------
+    Parameters
+        ``omega_c2 = 4 k2 / m_c``, ``alpha_c = 4 c2 / m_c``, ``omega_b2 = 4 k1 / m_b``,
+        ``alpha_b = 4 c1 / m_b`` [rad^2/s^2, rad/s], ``mu = m_c / (2 m_b)``,
+        ``eps_c = a2^2 / i_c^2``, ``eps_b = a1^2 / i_b^2`` [-], and ``a1``, ``a2`` [m].
+    """
     v = vehicle
     return Parameters(
         omega_c2=4 * v.secondary_stiffness / v.carbody_mass,
@@ -80,13 +93,47 @@ def parameters(vehicle: Vehicle) -> Parameters:
 
 
 def filter_bounce(omega: ArrayLike, speed: float, a1: float, a2: float) -> NDArray[np.float64]:
-    """``H_v+ = cos(omega a1 / V) cos(omega a2 / V)``, eq. (13) [-]."""
+    """``H_v+ = cos(omega a1 / V) cos(omega a2 / V)``, eq. (13).
+
+    Parameters
+    ----------
+    omega : array_like
+        Angular frequencies [rad/s].
+    speed : float
+        Speed ``V`` [m/s].
+    a1 : float
+        Half the wheelbase [m].
+    a2 : float
+        Half the distance between the bogie pivots [m].
+
+    Returns
+    -------
+    ndarray
+        The bounce filter factor ``H_v+`` [-], the shape of ``omega``.
+    """
     w = np.asarray(omega, dtype=float)
     return np.cos(w * a1 / speed) * np.cos(w * a2 / speed)
 
 
 def filter_pitch(omega: ArrayLike, speed: float, a1: float, a2: float) -> Complex:
-    """``H_v- = i cos(omega a1 / V) sin(omega a2 / V)``, eq. (13) [-]."""
+    """``H_v- = i cos(omega a1 / V) sin(omega a2 / V)``, eq. (13).
+
+    Parameters
+    ----------
+    omega : array_like
+        Angular frequencies [rad/s].
+    speed : float
+        Speed ``V`` [m/s].
+    a1 : float
+        Half the wheelbase [m].
+    a2 : float
+        Half the distance between the bogie pivots [m].
+
+    Returns
+    -------
+    ndarray, complex
+        The pitch filter factor ``H_v-`` [-], the shape of ``omega``.
+    """
     w = np.asarray(omega, dtype=float)
     return 1j * np.cos(w * a1 / speed) * np.sin(w * a2 / speed)
 
@@ -94,7 +141,26 @@ def filter_pitch(omega: ArrayLike, speed: float, a1: float, a2: float) -> Comple
 def filter_bogie_pitch(
     omega: ArrayLike, speed: float, a1: float, a2: float, bogie: int = 1
 ) -> Complex:
-    """``H_pb1,2 = exp(+-i omega a2 / V) i sin(omega a1 / V)``, eq. (13) [-]."""
+    """``H_pb1,2 = exp(+-i omega a2 / V) i sin(omega a1 / V)``, eq. (13).
+
+    Parameters
+    ----------
+    omega : array_like
+        Angular frequencies [rad/s].
+    speed : float
+        Speed ``V`` [m/s].
+    a1 : float
+        Half the wheelbase [m].
+    a2 : float
+        Half the distance between the bogie pivots [m].
+    bogie : {1, 2}
+        The leading (1, sign +) or trailing (2, sign -) bogie.
+
+    Returns
+    -------
+    ndarray, complex
+        The bogie pitch filter factor ``H_pb`` [-], the shape of ``omega``.
+    """
     w = np.asarray(omega, dtype=float)
     sign = 1.0 if bogie == 1 else -1.0
     return np.exp(sign * 1j * w * a2 / speed) * 1j * np.sin(w * a1 / speed)
@@ -110,21 +176,69 @@ def _bounce_mechanical(w: NDArray[np.float64], p: Parameters, eps: float) -> tup
 
 
 def carbody_bounce(omega: ArrayLike, p: Parameters, hv_plus: ArrayLike = 1.0) -> Complex:
-    """``H_c``, car body bounce at the centre, eq. (8) [m/m]."""
+    """``H_c``, car body bounce at the centre, eq. (8).
+
+    Parameters
+    ----------
+    omega : array_like
+        Angular frequencies [rad/s].
+    p : Parameters
+        The reduced parameters of eq. (14) (:func:`parameters`).
+    hv_plus : array_like
+        The input filter factor ``H_v+`` of eq. (13) [-], broadcast against ``omega``;
+        1 for the non-filtering case.
+
+    Returns
+    -------
+    ndarray, complex
+        Car body bounce per unit track amplitude [m/m], the shape of ``omega``.
+    """
     w = np.asarray(omega, dtype=float)
     pc, pb, _, den = _bounce_mechanical(w, p, 1.0)
     return pc * pb / den * np.asarray(hv_plus)
 
 
 def carbody_pitch_at_bogie(omega: ArrayLike, p: Parameters, hv_minus: ArrayLike = 1.0) -> Complex:
-    """``H_c^* = a2 theta_c / eta0``, car body pitch effect above the bogie, eq. (9) [m/m]."""
+    """``H_c^* = a2 theta_c / eta0``, car body pitch effect above the bogie, eq. (9).
+
+    Parameters
+    ----------
+    omega : array_like
+        Angular frequencies [rad/s].
+    p : Parameters
+        The reduced parameters of eq. (14) (:func:`parameters`).
+    hv_minus : array_like
+        The input filter factor ``H_v-`` of eq. (13) [-], broadcast against ``omega``;
+        1 for the non-filtering case.
+
+    Returns
+    -------
+    ndarray, complex
+        ``a2 theta_c`` per unit track amplitude [m/m], the shape of ``omega``.
+    """
     w = np.asarray(omega, dtype=float)
     pc, pb, _, den = _bounce_mechanical(w, p, p.eps_c)
     return p.eps_c * pc * pb / den * np.asarray(hv_minus)
 
 
 def bogie_bounce_symmetric(omega: ArrayLike, p: Parameters, hv_plus: ArrayLike = 1.0) -> Complex:
-    """``H_b+``, symmetric bogie bounce ``(z_b1 + z_b2) / 2``, eq. (10) [m/m]."""
+    """``H_b+``, symmetric bogie bounce ``(z_b1 + z_b2) / 2``, eq. (10).
+
+    Parameters
+    ----------
+    omega : array_like
+        Angular frequencies [rad/s].
+    p : Parameters
+        The reduced parameters of eq. (14) (:func:`parameters`).
+    hv_plus : array_like
+        The input filter factor ``H_v+`` of eq. (13) [-], broadcast against ``omega``;
+        1 for the non-filtering case.
+
+    Returns
+    -------
+    ndarray, complex
+        Symmetric bogie bounce per unit track amplitude [m/m], the shape of ``omega``.
+    """
     w = np.asarray(omega, dtype=float)
     _, pb, body, den = _bounce_mechanical(w, p, 1.0)
     return body * pb / den * np.asarray(hv_plus)
@@ -133,17 +247,48 @@ def bogie_bounce_symmetric(omega: ArrayLike, p: Parameters, hv_plus: ArrayLike =
 def bogie_bounce_antisymmetric(
     omega: ArrayLike, p: Parameters, hv_minus: ArrayLike = 1.0
 ) -> Complex:
-    """``H_b-``, antisymmetric bogie bounce ``(z_b1 - z_b2) / 2``, eq. (11) [m/m]."""
+    """``H_b-``, antisymmetric bogie bounce ``(z_b1 - z_b2) / 2``, eq. (11).
+
+    Parameters
+    ----------
+    omega : array_like
+        Angular frequencies [rad/s].
+    p : Parameters
+        The reduced parameters of eq. (14) (:func:`parameters`).
+    hv_minus : array_like
+        The input filter factor ``H_v-`` of eq. (13) [-], broadcast against ``omega``;
+        1 for the non-filtering case.
+
+    Returns
+    -------
+    ndarray, complex
+        Antisymmetric bogie bounce per unit track amplitude [m/m], the shape of ``omega``.
+    """
     w = np.asarray(omega, dtype=float)
     _, pb, body, den = _bounce_mechanical(w, p, p.eps_c)
     return body * pb / den * np.asarray(hv_minus)
 
 
 def bogie_pitch(omega: ArrayLike, p: Parameters, hpb: ArrayLike = 1.0) -> Complex:
-    """``H_b^* = a1 theta_b / eta0``, bogie pitch above the axle, from eq. (4) [m/m].
+    """``H_b^* = a1 theta_b / eta0``, bogie pitch above the axle, from eq. (4).
 
     ``eps_b (omega_b^2 + i alpha_b omega) / (eps_b omega_b^2 - omega^2 + i eps_b alpha_b
     omega) * H_pb``: the corrected eq. (12).
+
+    Parameters
+    ----------
+    omega : array_like
+        Angular frequencies [rad/s].
+    p : Parameters
+        The reduced parameters of eq. (14) (:func:`parameters`).
+    hpb : array_like
+        The input filter factor ``H_pb`` of eq. (13) [-], broadcast against ``omega``;
+        1 for the non-filtering case.
+
+    Returns
+    -------
+    ndarray, complex
+        ``a1 theta_b`` per unit track amplitude [m/m], the shape of ``omega``.
     """
     w = np.asarray(omega, dtype=float)
     den = p.eps_b * p.omega_b2 - w**2 + 1j * p.eps_b * p.alpha_b * w
@@ -151,7 +296,23 @@ def bogie_pitch(omega: ArrayLike, p: Parameters, hpb: ArrayLike = 1.0) -> Comple
 
 
 def bogie_pitch_as_printed(omega: ArrayLike, p: Parameters, hpb: ArrayLike = 1.0) -> Complex:
-    """Eq. (12) exactly as printed in [1]_ (not a solution of eq. (4)); for comparison."""
+    """Eq. (12) exactly as printed in [1]_ (not a solution of eq. (4)); for comparison.
+
+    Parameters
+    ----------
+    omega : array_like
+        Angular frequencies [rad/s].
+    p : Parameters
+        The reduced parameters of eq. (14) (:func:`parameters`).
+    hpb : array_like
+        The input filter factor ``H_pb`` of eq. (13) [-], broadcast against ``omega``;
+        1 for the non-filtering case.
+
+    Returns
+    -------
+    ndarray, complex
+        The printed ``a1 theta_b`` per unit track amplitude [m/m], the shape of ``omega``.
+    """
     w = np.asarray(omega, dtype=float)
     den = p.eps_b * p.omega_b2 - w**2 + 1j * p.eps_b * p.alpha_b * w
     return (-(w**2) + 1j * p.eps_b * p.alpha_b * w) / den * np.asarray(hpb)
@@ -165,9 +326,23 @@ def carbody(
     ``H(x) = H_c + (x / a2) H_c^*``; with ``filtering=False`` the filter factors of
     eq. (13) are set to one, ``H_v+ = H_v- = 1`` (the paper's "non-filtering" case).
 
+    Parameters
+    ----------
+    omega : array_like, shape (n_omega,)
+        Angular frequencies [rad/s].
+    vehicle : Vehicle
+        A vehicle of the paper's layout (rigid, symmetric).
+    speed : float
+        Speed [m/s].
+    x : float or array_like, shape (n_x,)
+        Car body positions [m] from the centre, positive towards the leading end.
+    filtering : bool
+        Apply the geometric filter of eq. (13); ``False`` for the non-filtering case.
+
     Returns
     -------
-    ndarray, shape (n_omega, n_x)
+    ndarray, complex, shape (n_omega, n_x)
+        Car body displacement at each ``x`` per unit track amplitude [m/m].
     """
     p = parameters(vehicle)
     w = np.asarray(omega, dtype=float)

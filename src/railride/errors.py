@@ -93,6 +93,17 @@ def check_finite_positive(name: str, value: float, *, allow_zero: bool = False) 
         Value to check; must be finite and > 0 (or >= 0 with ``allow_zero``).
     allow_zero : bool
         Accept zero.
+
+    Returns
+    -------
+    float
+        ``float(value)``, in the unit of ``value``.
+
+    Raises
+    ------
+    InputError
+        If ``value`` is not a number, not finite, negative, or zero without
+        ``allow_zero``.
     """
     try:
         x = float(value)
@@ -111,7 +122,26 @@ MAX_SPEED_KMH = 600.0
 
 
 def check_speed(value: float, name: str = "speed") -> float:
-    """Speed [m/s], finite, > 0 and at most :data:`MAX_SPEED_KMH`, or :class:`InputError`."""
+    """Speed [m/s], finite, > 0 and at most :data:`MAX_SPEED_KMH`, or :class:`InputError`.
+
+    Parameters
+    ----------
+    value : float
+        Speed to check [m/s].
+    name : str
+        Argument name used in the message.
+
+    Returns
+    -------
+    float
+        ``float(value)`` [m/s].
+
+    Raises
+    ------
+    InputError
+        If ``value`` is not a finite number above 0 and at most ``MAX_SPEED_KMH / 3.6``
+        m/s.
+    """
     v = check_finite_positive(name, value)
     if v > MAX_SPEED_KMH / 3.6 * (1 + 1e-12):
         raise InputError([(

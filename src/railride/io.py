@@ -28,7 +28,23 @@ from numpy.typing import NDArray
 
 
 def write_text_atomic(path: str | Path, text: str) -> Path:
-    """Write ``text`` to ``path`` through a temporary file renamed into place."""
+    """Write ``text`` to ``path`` through a temporary file renamed into place.
+
+    A reader sees the old file or the whole new one, never a part of it; the temporary
+    file (``.NAME.PID.part`` beside ``path``) is removed if the write fails.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file to write.
+    text : str
+        Its contents, written as UTF-8.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     p = Path(path)
     tmp = p.with_name(f".{p.name}.{os.getpid()}.part")
     try:
@@ -41,7 +57,22 @@ def write_text_atomic(path: str | Path, text: str) -> Path:
 
 
 def write_csv_atomic(path: str | Path, columns: Sequence[str], data: NDArray[np.float64]) -> Path:
-    """Write a numeric table with a header line of ``columns`` (comma separated)."""
+    """Write a numeric table with a header line of ``columns`` (comma separated).
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file, written atomically (:func:`write_text_atomic`).
+    columns : sequence of str
+        Column names of the header line, with their units.
+    data : ndarray, shape (n_rows, n_columns)
+        The values, written with 10 significant digits.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     buf = io.StringIO()
     np.savetxt(buf, np.asarray(data, dtype=float), delimiter=",", header=",".join(columns),
                comments="", fmt="%.10g")
