@@ -136,7 +136,14 @@ class _ResultMixin:
                 f"{rows}</table>")
 
     def to_dict(self) -> dict[str, Any]:
-        """Every field as plain Python types (lists, floats, str; ``None`` for NaN/inf)."""
+        """Every field as plain Python types (lists, floats, str; ``None`` for NaN/inf).
+
+        Returns
+        -------
+        dict
+            Field name to value, ready for ``json.dumps``; the values keep the fields'
+            units.
+        """
         return {
             f.name: _plain(getattr(self, f.name))
             for f in dataclasses.fields(self)  # type: ignore[arg-type]
@@ -171,17 +178,43 @@ class Body:
         return ("bounce", "pitch", *(f"bend{m.order}" for m in self.bending))
 
     def kinematics(self, x: float) -> NDArray[np.float64]:
-        """Vertical displacement of the body at ``x`` [m] per unit of each coordinate."""
+        """Vertical displacement of the body at ``x`` per unit of each coordinate.
+
+        Parameters
+        ----------
+        x : float
+            Position [m] in the vehicle's frame (from the car body centre).
+
+        Returns
+        -------
+        ndarray, shape (n_coordinates,)
+            ``1`` [m/m] for the bounce, ``x - position`` [m/rad] for the pitch, and the
+            mode shape ``phi_k(x - position)`` [m/m] for each bending mode.
+        """
         local = x - self.position
         return np.array([1.0, local, *(float(m.shape(local)) for m in self.bending)])
 
     def inertia(self) -> NDArray[np.float64]:
-        """Diagonal of the mass matrix: mass, pitch inertia, modal masses (= mass, for
-        shapes of unit mean square on a uniform body)."""
+        """Diagonal of the mass matrix of the body's coordinates.
+
+        Returns
+        -------
+        ndarray, shape (n_coordinates,)
+            The mass [kg], the pitch inertia [kg m^2] and the modal masses [kg] (each
+            equal to the mass, for shapes of unit mean square on a uniform body).
+        """
         return np.array([self.mass, self.pitch_inertia, *(self.mass for _ in self.bending)])
 
     def internal(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Diagonal modal stiffness ``m omega_n^2`` and damping ``2 zeta m omega_n``."""
+        """Diagonal modal stiffness ``m omega_n^2`` and damping ``2 zeta m omega_n``.
+
+        Returns
+        -------
+        stiffness : ndarray, shape (n_coordinates,)
+            0 for the rigid motions, ``m omega_n^2`` [N/m] for each bending mode.
+        damping : ndarray, shape (n_coordinates,)
+            0 for the rigid motions, ``2 zeta m omega_n`` [N s/m] for each bending mode.
+        """
         w = np.array([0.0, 0.0, *(2 * np.pi * m.frequency for m in self.bending)])
         z = np.array([0.0, 0.0, *(m.damping_ratio for m in self.bending)])
         return self.mass * w**2, 2 * z * self.mass * w
@@ -196,15 +229,44 @@ class Node:
 
     @property
     def coordinates(self) -> tuple[str, ...]:
+        """The node's one coordinate, ``z`` (vertical displacement [m])."""
         return ("z",)
 
     def kinematics(self, x: float) -> NDArray[np.float64]:
+        """Vertical displacement of the node per unit of its coordinate.
+
+        Parameters
+        ----------
+        x : float
+            Position [m]; a node is a point, so it does not matter.
+
+        Returns
+        -------
+        ndarray, shape (1,)
+            ``[1.0]`` [m/m].
+        """
         return np.array([1.0])
 
     def inertia(self) -> NDArray[np.float64]:
+        """Diagonal of the mass matrix: a node has no mass.
+
+        Returns
+        -------
+        ndarray, shape (1,)
+            ``[0.0]`` [kg].
+        """
         return np.array([0.0])
 
     def internal(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Internal stiffness and damping: a node has none.
+
+        Returns
+        -------
+        stiffness : ndarray, shape (1,)
+            ``[0.0]`` [N/m].
+        damping : ndarray, shape (1,)
+            ``[0.0]`` [N s/m].
+        """
         return np.zeros(1), np.zeros(1)
 
 
@@ -255,7 +317,17 @@ class Maxwell:
     position: float
 
     def expand(self) -> tuple[Node, list[KelvinVoigt]]:
-        """The massless node and the three Kelvin-Voigt primitives of the element."""
+        """The massless node and the three Kelvin-Voigt primitives of the element.
+
+        Returns
+        -------
+        node : Node
+            The massless node between the bushing and the damper, at ``position``.
+        primitives : list of KelvinVoigt
+            The spring ``stiffness`` (``upper`` to ``lower``), the bushing
+            ``series_stiffness`` (``upper`` to the node) and the damper ``damping`` (the
+            node to ``lower``).
+        """
         node = Node(f"{self.name}.node", self.position)
         return node, [
             KelvinVoigt(f"{self.name}.spring", self.stiffness, 0.0, self.upper, self.lower,
@@ -312,7 +384,23 @@ class LinearModel:
         return np.asarray(np.all(m.reshape(-1, m.shape[-1]) == 0, axis=0))
 
     def part(self, name: str) -> Part:
-        """The body or node called ``name``."""
+        """The body or node called ``name``.
+
+        Parameters
+        ----------
+        name : str
+            Name of the body or node (``"carbody"``, ``"bogie1"``, ...).
+
+        Returns
+        -------
+        Body or Node
+            The part.
+
+        Raises
+        ------
+        InputError
+            If no part has that name.
+        """
         for p in self.parts:
             if p.name == name:
                 return p
@@ -324,15 +412,45 @@ class LinearModel:
         return tuple(self.damping.shape[:-2])
 
     def index(self, dof: str) -> int:
-        """Position of coordinate ``dof`` in ``q``."""
+        """Position of coordinate ``dof`` in ``q``.
+
+        Parameters
+        ----------
+        dof : str
+            Coordinate name, ``"BODY.COORDINATE"`` (``"carbody.pitch"``).
+
+        Returns
+        -------
+        int
+            Its index in :attr:`dof_names`.
+
+        Raises
+        ------
+        InputError
+            If the model has no such coordinate.
+        """
         try:
             return self.dof_names.index(dof)
         except ValueError:
             raise InputError([("dof", f"unknown coordinate {dof!r}")]) from None
 
     def point_row(self, body: str, x: float) -> NDArray[np.float64]:
-        """Row ``r`` with ``r . q`` the vertical displacement of ``body`` at ``x`` [m]
-        (rigid motion plus bending modes, if any)."""
+        """Row ``r`` with ``r . q`` the vertical displacement of ``body`` at ``x``.
+
+        Rigid motion plus the bending modes, if any.
+
+        Parameters
+        ----------
+        body : str
+            Name of the body.
+        x : float
+            Position [m] in the vehicle's frame.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            The row over the coordinates ``q`` (units: m per unit of each coordinate).
+        """
         p = self.part(body)
         r = np.zeros(len(self.dof_names))
         i0 = self.index(f"{body}.{p.coordinates[0]}")
@@ -341,7 +459,20 @@ class LinearModel:
         return r
 
     def pitch_row(self, body: str, lever: float) -> NDArray[np.float64]:
-        """Row ``r`` with ``r . q = lever * theta`` of ``body`` (pitch-only motion) [m]."""
+        """Row ``r`` with ``r . q = lever * theta`` of ``body`` (pitch-only motion).
+
+        Parameters
+        ----------
+        body : str
+            Name of the body.
+        lever : float
+            Lever arm [m] (``a1`` for the bogie pitch above the axle).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            ``lever`` [m/rad] at the body's pitch coordinate, 0 elsewhere.
+        """
         r = np.zeros(len(self.dof_names))
         r[self.index(f"{body}.pitch")] = lever
         return r
@@ -353,6 +484,24 @@ def assemble(bodies: Sequence[Part], elements: Sequence[Element]) -> LinearModel
     Maxwell elements are expanded into their massless node and three Kelvin-Voigt
     primitives. The axles are the distinct positions of the elements whose lower end is
     the track, ordered from the leading end (largest ``x``) backwards.
+
+    Parameters
+    ----------
+    bodies : sequence of Body or Node
+        The parts, with unique names; their coordinates make up ``q`` in this order.
+    elements : sequence of KelvinVoigt or Maxwell
+        The suspension elements between the parts, or between a part and the track
+        (``lower="track"``).
+
+    Returns
+    -------
+    LinearModel
+        The mass, damping and stiffness matrices and the input matrices of the axles.
+
+    Raises
+    ------
+    InputError
+        If two parts share a name or an element names an unknown body.
     """
     parts: list[Part] = list(bodies)
     primitives: list[KelvinVoigt] = []
@@ -540,8 +689,22 @@ class Modes(_ResultMixin):
         return [("lowest", lowest), *super()._summary()]
 
     def plot(self, ax: Axes | None = None, **kwargs: Any) -> Axes:
-        """The undamped natural frequencies as a stem plot over the mode number, each
-        labelled with its dominant coordinate; returns the matplotlib axes."""
+        """The undamped natural frequencies as a stem plot over the mode number.
+
+        Each stem is labelled with its dominant coordinate.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure by default.
+        **kwargs
+            Passed to ``ax.stem``.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn on.
+        """
         from .plots import plot_modes
 
         return plot_modes(self, ax=ax, **kwargs)
@@ -556,6 +719,22 @@ def modes(model: LinearModel) -> Modes:
     the pencil ``[[I, 0], [0, M]] z' = [[0, I], [-K, -C]] z``, which admits a singular
     ``M``; real eigenvalues (overdamped modes, the relaxation of a Maxwell element) are not
     listed among the damped oscillatory modes.
+
+    Parameters
+    ----------
+    model : LinearModel
+        One design (no batch dimension), e.g. ``build_model(vehicle)``.
+
+    Returns
+    -------
+    Modes
+        Natural frequencies [Hz], mode shapes, the dominant coordinate of each mode, and
+        the damped frequencies [Hz] and damping ratios [-] of the oscillatory modes.
+
+    Raises
+    ------
+    InputError
+        If ``model`` is a batch.
     """
     import scipy.linalg
 

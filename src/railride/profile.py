@@ -93,12 +93,34 @@ class TrackProfile:
         return np.arange(self.coefficients.size, dtype=np.float64) * (2 * np.pi / self.length)
 
     def elevation(self, offset: float = 0.0) -> NDArray[np.float64]:
-        """``eta(s_n + offset)`` [m], exact (shift theorem)."""
+        """The elevation ``eta(s_n + offset)`` on the grid, exact (shift theorem).
+
+        Parameters
+        ----------
+        offset : float
+            Shift [m] along the track (an axle ``offset`` ahead of the grid point).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Elevation [m] at ``distance + offset``.
+        """
         c = self.coefficients * np.exp(1j * self.wavenumbers * offset)
         return np.asarray(scipy.fft.irfft(c, n=self.n), dtype=float)
 
     def slope(self, offset: float = 0.0) -> NDArray[np.float64]:
-        """``d eta / ds`` at ``s_n + offset`` [m/m], exact (spectral derivative)."""
+        """The slope ``d eta / ds`` at ``s_n + offset``, exact (spectral derivative).
+
+        Parameters
+        ----------
+        offset : float
+            Shift [m] along the track.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Slope [m/m] at ``distance + offset``.
+        """
         k = self.wavenumbers
         c = self.coefficients * (1j * k) * np.exp(1j * k * offset)
         return np.asarray(scipy.fft.irfft(c, n=self.n), dtype=float)
@@ -106,8 +128,22 @@ class TrackProfile:
     def welch(self, segment_length: float | None = None) -> tuple[NDArray[np.float64], ...]:
         """Welch estimate of the PSD in railride's convention.
 
-        Returns ``(Omega [rad/m], S_estimate, S_target)``, both PSDs two-sided
-        ``[m^2/(rad/m)]`` with ``sigma^2 = (1/pi) int S dOmega``.
+        Parameters
+        ----------
+        segment_length : float, optional
+            Length of the Welch segments [m]; default an eighth of the profile, at most
+            2000 m.
+
+        Returns
+        -------
+        omega : ndarray
+            Wave numbers [rad/m].
+        estimate : ndarray
+            Welch estimate of the PSD [m^2/(rad/m)], two-sided, ``sigma^2 = (1/pi) int S
+            dOmega``.
+        target : ndarray
+            The spectrum's PSD [m^2/(rad/m)] at the same wave numbers, NaN outside the
+            profile's band.
         """
         import scipy.signal
 
@@ -126,7 +162,18 @@ class TrackProfile:
         return omega, s_est, s_tgt
 
     def to_csv(self, path: str | Path) -> Path:
-        """Write ``distance_m,elevation_m`` (atomically)."""
+        """Write ``distance_m,elevation_m`` (atomically).
+
+        Parameters
+        ----------
+        path : str or Path
+            The CSV file.
+
+        Returns
+        -------
+        Path
+            ``path``.
+        """
         from .io import write_csv_atomic
 
         return write_csv_atomic(
@@ -134,7 +181,20 @@ class TrackProfile:
         )
 
     def plot(self, ax: Axes | None = None, **kwargs: Any) -> Axes:
-        """The Welch PSD of the profile against the target spectrum (log-log)."""
+        """The Welch PSD of the profile against the target spectrum (log-log).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure by default.
+        **kwargs
+            Passed to ``ax.loglog`` for the estimate.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn on.
+        """
         from .plots import new_axes
 
         if ax is None:
@@ -172,6 +232,7 @@ def generate_profile(
     Parameters
     ----------
     spectrum : TrackSpectrum
+        The track spectrum the profile follows.
     length : float
         Requested length [m]; rounded up to a fast FFT size of grid points.
     wavenumber_band : (float, float)
@@ -183,6 +244,12 @@ def generate_profile(
     seed : int
         Seed of the phases (numpy ``default_rng``); the same seed gives the same profile,
         bit for bit.
+
+    Returns
+    -------
+    TrackProfile
+        The profile: harmonics of deterministic amplitude and random phase, whose sample
+        variance over the length is the PSD integral over the band.
 
     Raises
     ------

@@ -61,8 +61,21 @@ Progress = Callable[[str, float], None]
 
 
 def sampling_spacing(speed: float, f_max: float) -> float:
-    """Profile grid spacing [m] giving ``SAMPLES_PER_PERIOD`` samples per period of
-    ``f_max`` [Hz] at ``speed`` [m/s] (time step ``spacing / speed``)."""
+    """Profile grid spacing giving ``SAMPLES_PER_PERIOD`` samples per period of ``f_max``.
+
+    Parameters
+    ----------
+    speed : float
+        Speed [m/s].
+    f_max : float
+        Highest frequency of the excitation [Hz].
+
+    Returns
+    -------
+    float
+        Grid spacing [m], ``speed / (SAMPLES_PER_PERIOD f_max)``; the time step is
+        ``spacing / speed``.
+    """
     return speed / (SAMPLES_PER_PERIOD * f_max)
 
 
@@ -117,9 +130,17 @@ class SimulationResult(_ResultMixin):
         return 1.0 / (self.time[1] - self.time[0])
 
     def comfort_en12299(self) -> list[TimeDomainComfort]:
-        """EN 12299 vertical mean comfort by the standard method at each ``x``
-        (:func:`railride.comfort.en12299.comfort_index_time_domain`; the history is one
-        period of a periodic signal, so the Wb filter starts in its steady state)."""
+        """EN 12299 vertical mean comfort by the standard method at each ``x``.
+
+        By :func:`railride.comfort.en12299.comfort_index_time_domain`; the history is one
+        period of a periodic signal, so the Wb filter starts in its steady state.
+
+        Returns
+        -------
+        list of TimeDomainComfort
+            One per car body position ``x``: ``N_VZ`` [-] of each complete 5-min record
+            and the Wb-weighted RMS [m/s^2] of each 5-s block.
+        """
         from .comfort.en12299 import comfort_index_time_domain
 
         return [
@@ -128,7 +149,19 @@ class SimulationResult(_ResultMixin):
         ]
 
     def to_csv(self, path: str | Path) -> Path:
-        """Write ``time_s``, the car body accelerations and the bogie pitch (atomically)."""
+        """Write ``time_s``, the car body accelerations and the bogie pitch (atomically).
+
+        Parameters
+        ----------
+        path : str or Path
+            The CSV file; columns ``time_s``, ``carbody_xX_m_s2`` for each ``x`` and
+            ``bogie_pitch_m_s2`` [s, m/s^2].
+
+        Returns
+        -------
+        Path
+            ``path``.
+        """
         from .io import write_csv_atomic
 
         cols = ["time_s"] + [f"carbody_x{x:g}_m_s2" for x in self.x] + ["bogie_pitch_m_s2"]
@@ -144,8 +177,21 @@ class SimulationResult(_ResultMixin):
 
         Without ``ax``, a figure of two panels (histories above, PSDs below) is drawn and
         the Axes of the first panel (the histories) returned; ``ax.get_figure()`` gives the
-        figure. With ``ax``, only the histories are drawn on it. ``kwargs`` go to the
-        history lines. Returns the matplotlib axes (railride 0.1.0 returned the figure).
+        figure. With ``ax``, only the histories are drawn on it.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes for the histories alone; a new figure of two panels by default.
+        seconds : float
+            Length of history shown [s].
+        **kwargs
+            Passed to ``ax.plot`` for the history lines.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes of the histories (railride 0.1.0 returned the figure).
         """
         from .plots import plot_simulation
 
@@ -288,8 +334,9 @@ def simulate(
     Parameters
     ----------
     vehicle : Vehicle
+        The vehicle (one design).
     speed : float
-        [m/s].
+        Speed [m/s].
     length : float
         Track length [m] (rounded up to a fast FFT size).
     seed : int
@@ -305,6 +352,22 @@ def simulate(
         Default: the paper's.
     progress : callable, optional
         ``progress(stage, fraction)`` called as the work proceeds.
+
+    Returns
+    -------
+    SimulationResult
+        The time histories of the car body accelerations [m/s^2] at each ``x`` and of
+        the leading bogie's pitch acceleration, their RMS values beside the
+        frequency-domain ones over the same band, and the profile.
+
+    Raises
+    ------
+    InputError
+        Bad arguments (speed, length, seed, positions), a band without a finite upper
+        frequency, or a model whose modal simulation would be ill-conditioned.
+    WorkLimitError
+        If the run would need more memory or time than the limits of
+        :mod:`railride.errors`.
     """
     speed = check_speed(speed)
     length = check_finite_positive("length", length)
