@@ -80,6 +80,19 @@ def weighting(name: str) -> Callable[[ArrayLike], NDArray[np.complex128]]:
 def weighting_response(name: str, f: ArrayLike) -> NDArray[np.complex128]:
     """Complex response of weighting ``name`` (see :func:`weighting`) at ``f`` [Hz].
 
+    Parameters
+    ----------
+    name : str
+        A name of :data:`WEIGHTING_NAMES` (``"Wb"``, ``"Wk"``, ``"sperling-vertical"``,
+        ...).
+    f : float or array_like
+        Frequencies [Hz], finite and > 0.
+
+    Returns
+    -------
+    ndarray, complex
+        The weighting's response [-] at ``f``, the shape of ``f``.
+
     Examples
     --------
     >>> print(f"{abs(weighting_response('sperling-vertical', 4.0)):.4f}")

@@ -407,6 +407,17 @@ def comfort_index_from_psd(
 def comfort_class(n: float) -> str:
     """EN 12299 comfort class of a comfort index ``n``.
 
+    Parameters
+    ----------
+    n : float
+        Mean comfort index ``N`` [-], finite and >= 0.
+
+    Returns
+    -------
+    str
+        The class of :data:`COMFORT_CLASSES` (``"very comfortable"`` below 1, ...,
+        ``"very uncomfortable"`` from 5).
+
     Examples
     --------
     >>> [comfort_class(n) for n in (0.5, 1.0, 3.9, 4.0, 5.0)]
@@ -480,6 +491,12 @@ def comfort_index_time_domain(
         5 s, 300 s and 0.95 by the standard.
     wb : {"Wb", "Wb-en12299"}
         Parameter set of Wb (module docstring); ``"Wb"`` by default.
+
+    Returns
+    -------
+    TimeDomainComfort
+        ``N_VZ`` [-] of each complete record, the Wb-weighted RMS [m/s^2] of every
+        5-s block, and the number of records.
 
     Raises
     ------

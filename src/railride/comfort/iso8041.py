@@ -283,6 +283,22 @@ NAMES = tuple(PARAMETERS)
 def parameters(name: str) -> WeightingParameters:
     """The :class:`WeightingParameters` of weighting ``name``.
 
+    Parameters
+    ----------
+    name : str
+        An ISO 8041 weighting of :data:`NAMES` (``"Wb"``, ``"Wb-en12299"``, ``"Wc"``,
+        ``"Wd"``, ``"Wk"``).
+
+    Returns
+    -------
+    WeightingParameters
+        Its corner frequencies [Hz], quality factors [-] and gain [-].
+
+    Raises
+    ------
+    InputError
+        For an unknown name; the message lists the known ones.
+
     Examples
     --------
     >>> p = parameters("Wb")
@@ -303,6 +319,23 @@ def parameters(name: str) -> WeightingParameters:
 
 def check_wb_variant(wb: str, name: str = "wb") -> str:
     """``wb`` if it names a Wb parameter set (:data:`WB_VARIANTS`), else :class:`InputError`.
+
+    Parameters
+    ----------
+    wb : str
+        The name to check (``"Wb"`` or ``"Wb-en12299"``).
+    name : str
+        Argument name used in the message.
+
+    Returns
+    -------
+    str
+        ``wb``.
+
+    Raises
+    ------
+    InputError
+        If ``wb`` is not a name of :data:`WB_VARIANTS`.
 
     Examples
     --------

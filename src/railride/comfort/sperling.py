@@ -238,6 +238,21 @@ DEFAULT_BAND = "analysis"
 def ride_index_form(form: str) -> RideIndexForm:
     """The :class:`RideIndexForm` named ``form`` ("amplitude" or "rms").
 
+    Parameters
+    ----------
+    form : {"amplitude", "rms"}
+        The convention of Sperling's RMS form (factor 4.42 or 3.98).
+
+    Returns
+    -------
+    RideIndexForm
+        The form's factor and exponent (``Wz = factor a_w^exponent``) and its source.
+
+    Raises
+    ------
+    InputError
+        For an unknown name.
+
     Examples
     --------
     >>> ride_index_form("rms").factor
@@ -260,6 +275,11 @@ def band_limits(band: str, limits_hz: tuple[float, float]) -> tuple[float, float
         :data:`CLASSIC_BAND_HZ` (0.5-30 Hz).
     limits_hz : tuple of float
         The analysis band ``(f_lo, f_hi)`` [Hz].
+
+    Returns
+    -------
+    tuple of float
+        ``(f_lo, f_hi)`` [Hz] of Sperling's ``a_w``.
 
     Raises
     ------
@@ -310,6 +330,21 @@ COMFORT_SCALE = (
 
 def parameters(direction: str) -> SperlingWeighting:
     """The :class:`SperlingWeighting` of ``direction`` ("vertical" or "lateral").
+
+    Parameters
+    ----------
+    direction : {"vertical", "lateral"}
+        Direction of the vibration.
+
+    Returns
+    -------
+    SperlingWeighting
+        The weighting's constants for that direction.
+
+    Raises
+    ------
+    InputError
+        For an unknown direction.
 
     Examples
     --------
@@ -526,6 +561,21 @@ def ride_index_sinusoid(amplitude: float, f: float, direction: str) -> float:
 def combine_ride_indices(values: ArrayLike) -> float:
     """Combine component ride indices: ``Wz = (sum Wz_i^10)^(1/10)``.
 
+    Parameters
+    ----------
+    values : array_like
+        Ride indices ``Wz_i`` [-] of the components, finite and >= 0.
+
+    Returns
+    -------
+    float
+        The combined ride index ``Wz`` [-].
+
+    Raises
+    ------
+    InputError
+        If ``values`` is empty or holds a value that is not a finite number >= 0.
+
     Examples
     --------
     >>> round(combine_ride_indices([2.0, 2.0]), 4)
@@ -555,6 +605,16 @@ def sperling_scale(wz: float) -> str:
     for running, 4.5 not acceptable for running, 5 dangerous); ``wz`` gets the meaning of
     the smallest anchor it does not exceed, and "dangerous" above 4.5.
 
+    Parameters
+    ----------
+    wz : float
+        Sperling's ride index ``Wz`` [-], finite and >= 0.
+
+    Returns
+    -------
+    str
+        The meaning on the ride-quality scale (:data:`RIDE_QUALITY_SCALE`).
+
     Examples
     --------
     >>> sperling_scale(0.9), sperling_scale(2.5), sperling_scale(4.2), sperling_scale(6.0)
@@ -565,6 +625,16 @@ def sperling_scale(wz: float) -> str:
 
 def sperling_comfort_scale(wz: float) -> str:
     """Passenger perception of ride index ``wz`` (anchor values as in :func:`sperling_scale`).
+
+    Parameters
+    ----------
+    wz : float
+        Sperling's ride index ``Wz`` [-], finite and >= 0.
+
+    Returns
+    -------
+    str
+        The meaning on the comfort scale (:data:`COMFORT_SCALE`).
 
     Examples
     --------

@@ -77,6 +77,21 @@ def criterion(
     sperling_form : {"amplitude", "rms"}
         Convention of Sperling's RMS form for ``"sperling"`` (:mod:`.sperling`).
 
+    Returns
+    -------
+    weighting : callable or None
+        The frequency weighting ``W(f)`` (f in Hz) of the criterion; ``None`` for
+        ``"rms"``.
+    transform : callable
+        The increasing map from the weighted RMS [m/s^2] to the criterion's value.
+    label : str
+        The criterion's name with its unit, for tables and plots.
+
+    Raises
+    ------
+    InputError
+        For an unknown criterion, Wb parameter set or Sperling form.
+
     Examples
     --------
     >>> w, t, label = criterion("sperling", sperling_form="rms")
@@ -165,15 +180,33 @@ class ComfortResult(_ResultMixin):
                        "sperling_wz", "limits_hz", "wb", "sperling_form")
 
     def to_dict(self) -> dict[str, Any]:
-        """Every field as plain Python types, with the EN 12299 classes and Sperling's
-        scale text."""
+        """Every field as plain Python types, with the EN 12299 classes and Sperling's scale.
+
+        Returns
+        -------
+        dict
+            The fields (as :meth:`railride.model._ResultMixin.to_dict`), and
+            ``comfort_classes``, ``comfort_classes_p95`` and ``sperling_scale`` as text.
+        """
         return {**super().to_dict(), "comfort_classes": self.comfort_classes,
                 "comfort_classes_p95": self.comfort_classes_p95,
                 "sperling_scale": self.sperling_scale}
 
     def plot(self, ax: Axes | None = None, **kwargs: Any) -> Axes:
-        """EN 12299 ``N``, ``N_P95`` and Sperling's ``Wz`` along ``x``; returns the
-        matplotlib axes."""
+        """EN 12299 ``N``, ``N_P95`` and Sperling's ``Wz`` along ``x``.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; a new figure by default.
+        **kwargs
+            Passed to :func:`railride.plots.plot_comfort`.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn on.
+        """
         from ..plots import plot_comfort
 
         return plot_comfort(self, ax=ax, **kwargs)
