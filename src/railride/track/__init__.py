@@ -79,7 +79,13 @@ SPECTRA: dict[str, type[TrackSpectrum]] = {cls.name: cls for cls in _REGISTERED}
 
 
 def list_spectra() -> list[str]:
-    """The registered spectrum names, sorted."""
+    """The registered spectrum names, sorted.
+
+    Returns
+    -------
+    list of str
+        The names :func:`get_spectrum` takes (``"dumitriu"``, ``"fra-4"``, ...).
+    """
     return sorted(SPECTRA)
 
 
@@ -94,6 +100,11 @@ def get_spectrum(name: str, **parameters: Any) -> TrackSpectrum:
         Keyword arguments of that spectrum's class (e.g. ``a``, ``b`` for
         ``"dumitriu"``, ``quality`` for ``"sncf"``, ``path`` and ``sides`` for
         ``"measured"``).
+
+    Returns
+    -------
+    TrackSpectrum
+        A new instance of the registered class.
 
     Raises
     ------
@@ -128,5 +139,12 @@ def get_spectrum(name: str, **parameters: Any) -> TrackSpectrum:
 
 
 def paper_track() -> TrackSpectrum:
-    """The paper's track, ``A = 2.004e-6``, ``B = 0.36`` (RMS 1.57 mm)."""
+    """The paper's track, ``A = 2.004e-6``, ``B = 0.36`` (RMS 1.57 mm).
+
+    Returns
+    -------
+    DumitriuSpectrum
+        ``S(Omega) = A / (B + Omega)^3`` with ``A = 2.004e-6 m^2 (rad/m)^2`` and
+        ``B = 0.36 rad/m``, eq. (16) of the reference paper.
+    """
     return DumitriuSpectrum()

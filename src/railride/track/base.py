@@ -48,7 +48,19 @@ class TrackSpectrum(ABC):
 
     @abstractmethod
     def psd(self, wavenumber: ArrayLike) -> NDArray[np.float64]:
-        """``S(Omega)`` [m^2 / (rad/m)] at wave number ``Omega`` [rad/m] (>= 0)."""
+        """``S(Omega)`` [m^2 / (rad/m)] at wave number ``Omega`` [rad/m] (>= 0).
+
+        Parameters
+        ----------
+        wavenumber : array_like
+            Wave numbers ``Omega`` [rad/m], >= 0.
+
+        Returns
+        -------
+        ndarray
+            The PSD in the internal convention [m^2/(rad/m)], two-sided, ``sigma^2 =
+            (1/pi) int S dOmega``, the shape of ``wavenumber``.
+        """
 
     @property
     def valid_wavenumber_range(self) -> tuple[float, float]:
@@ -59,7 +71,19 @@ class TrackSpectrum(ABC):
         return (lo, hi)
 
     def native_psd(self, wavenumber: ArrayLike) -> NDArray[np.float64]:
-        """The PSD in :attr:`native_convention` at wave numbers in its native unit."""
+        """The PSD in :attr:`native_convention` at wave numbers in its native unit.
+
+        Parameters
+        ----------
+        wavenumber : array_like
+            Wave numbers in the unit of :attr:`native_convention` (rad/m or cycle/m).
+
+        Returns
+        -------
+        ndarray
+            The PSD in the native convention (its sides and length unit), the shape of
+            ``wavenumber``.
+        """
         conv = self.native_convention
         omega = convert_wavenumber(wavenumber, conv.wavenumber_unit, "rad/m")
         return from_internal(self.psd(omega), conv)
@@ -73,6 +97,11 @@ class TrackSpectrum(ABC):
             Angular frequency [rad/s].
         speed : float
             Speed [m/s].
+
+        Returns
+        -------
+        ndarray
+            ``G(omega)`` [m^2/(rad/s)], two-sided, the shape of ``omega``.
         """
         w = np.asarray(omega, dtype=float)
         return self.psd(w / speed) / speed
@@ -81,6 +110,18 @@ class TrackSpectrum(ABC):
         """``(1/pi) int S dOmega`` over ``[wavenumber_min, wavenumber_max]`` [m^2].
 
         The default integrates numerically; spectra with a closed form override it.
+
+        Parameters
+        ----------
+        wavenumber_min : float
+            Lower end of the band [rad/m], >= 0.
+        wavenumber_max : float
+            Upper end of the band [rad/m], ``inf`` for no limit.
+
+        Returns
+        -------
+        float
+            The variance of the profile over the band [m^2].
         """
         import scipy.integrate
 
@@ -91,11 +132,31 @@ class TrackSpectrum(ABC):
         return val / math.pi
 
     def rms(self, wavenumber_min: float = 0.0, wavenumber_max: float = math.inf) -> float:
-        """RMS of the profile over a wave-number band [m]."""
+        """RMS of the profile over a wave-number band [m].
+
+        Parameters
+        ----------
+        wavenumber_min : float
+            Lower end of the band [rad/m], >= 0.
+        wavenumber_max : float
+            Upper end of the band [rad/m], ``inf`` for no limit.
+
+        Returns
+        -------
+        float
+            ``sqrt(variance)`` [m].
+        """
         return math.sqrt(self.variance(wavenumber_min, wavenumber_max))
 
     def describe(self) -> dict[str, float | str]:
-        """Name and parameters, for result files."""
+        """Name and parameters, for result files.
+
+        Returns
+        -------
+        dict
+            ``name`` and the spectrum's parameters (numbers in SI units, or in the units
+            of its source where the key says so), as text or numbers.
+        """
         return {"name": self.name}
 
 
@@ -108,9 +169,33 @@ class NativeSpectrum(TrackSpectrum):
 
     @abstractmethod
     def native_psd(self, wavenumber: ArrayLike) -> NDArray[np.float64]:
-        """The published PSD at wave numbers in the native unit."""
+        """The published PSD at wave numbers in the native unit.
+
+        Parameters
+        ----------
+        wavenumber : array_like
+            Wave numbers in the unit of :attr:`native_convention`.
+
+        Returns
+        -------
+        ndarray
+            The PSD as its source states it, the shape of ``wavenumber``.
+        """
 
     def psd(self, wavenumber: ArrayLike) -> NDArray[np.float64]:
+        """``S(Omega)`` [m^2 / (rad/m)] from :meth:`native_psd`, in the internal convention.
+
+        Parameters
+        ----------
+        wavenumber : array_like
+            Wave numbers ``Omega`` [rad/m], >= 0.
+
+        Returns
+        -------
+        ndarray
+            The PSD in the internal convention [m^2/(rad/m)], two-sided, ``sigma^2 =
+            (1/pi) int S dOmega``, the shape of ``wavenumber``.
+        """
         conv = self.native_convention
         k = convert_wavenumber(wavenumber, "rad/m", conv.wavenumber_unit)
         return to_internal(self.native_psd(k), conv)
@@ -130,6 +215,20 @@ def lorentz_integral(lower: float, upper: float, c: float) -> float:
     """``int_lower^upper dx / (x^2 + c^2)`` for ``0 <= lower <= upper <= inf``, ``c > 0``.
 
     Evaluated as one ``atan2`` so that narrow bands keep their relative accuracy.
+
+    Parameters
+    ----------
+    lower : float
+        Lower limit, >= 0 (a wave number [rad/m] where used).
+    upper : float
+        Upper limit, >= ``lower``; ``inf`` allowed.
+    c : float
+        The constant, > 0, in the unit of ``x``.
+
+    Returns
+    -------
+    float
+        The integral, in the inverse unit of ``x``.
     """
     if math.isinf(upper):
         return math.atan2(c, lower) / c
@@ -140,6 +239,23 @@ def check_band(wavenumber_min: float, wavenumber_max: float) -> tuple[float, flo
     """``(float(min), float(max))`` of a wave-number band, or :class:`InputError`.
 
     The band must satisfy ``0 <= wavenumber_min <= wavenumber_max <= inf`` (no NaN).
+
+    Parameters
+    ----------
+    wavenumber_min : float
+        Lower end [rad/m], finite and >= 0.
+    wavenumber_max : float
+        Upper end [rad/m], >= ``wavenumber_min``; ``inf`` allowed.
+
+    Returns
+    -------
+    tuple of float
+        ``(wavenumber_min, wavenumber_max)`` [rad/m] as floats.
+
+    Raises
+    ------
+    InputError
+        If the band is not as above.
     """
     lo, hi = float(wavenumber_min), float(wavenumber_max)
     if math.isnan(lo) or lo < 0 or math.isinf(lo):

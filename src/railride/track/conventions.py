@@ -128,12 +128,38 @@ def psd_factor(source: Convention, target: Convention) -> float:
 
     ``k_source`` and ``k_target`` are the same wave number in each convention's unit
     (:func:`convert_wavenumber`).
+
+    Parameters
+    ----------
+    source : Convention
+        The convention of ``P_source``.
+    target : Convention
+        The convention of ``P_target``.
+
+    Returns
+    -------
+    float
+        The factor ``f`` [-]: length units, wave-number unit and sides together.
     """
     return source.omega_weight / target.omega_weight
 
 
 def convert_psd(psd: ArrayLike, source: Convention, target: Convention) -> NDArray[np.float64]:
     """A PSD array from convention ``source`` to ``target`` (same wave numbers).
+
+    Parameters
+    ----------
+    psd : array_like
+        PSD values in convention ``source``.
+    source : Convention
+        Their convention (wave-number unit, sides, length unit).
+    target : Convention
+        The convention wanted.
+
+    Returns
+    -------
+    ndarray
+        The PSD in convention ``target``, the shape of ``psd``.
 
     Examples
     --------
@@ -146,17 +172,62 @@ def convert_psd(psd: ArrayLike, source: Convention, target: Convention) -> NDArr
 
 
 def to_internal(psd: ArrayLike, source: Convention) -> NDArray[np.float64]:
-    """A PSD in convention ``source`` converted to railride's internal convention."""
+    """A PSD in convention ``source`` converted to railride's internal convention.
+
+    Parameters
+    ----------
+    psd : array_like
+        PSD values in convention ``source``.
+    source : Convention
+        Their convention.
+
+    Returns
+    -------
+    ndarray
+        The PSD in :data:`INTERNAL` [m^2/(rad/m)], the shape of ``psd``.
+    """
     return convert_psd(psd, source, INTERNAL)
 
 
 def from_internal(psd: ArrayLike, target: Convention) -> NDArray[np.float64]:
-    """An internal PSD ``S`` converted to convention ``target``."""
+    """An internal PSD ``S`` converted to convention ``target``.
+
+    Parameters
+    ----------
+    psd : array_like
+        PSD values in :data:`INTERNAL` [m^2/(rad/m)].
+    target : Convention
+        The convention wanted.
+
+    Returns
+    -------
+    ndarray
+        The PSD in convention ``target``, the shape of ``psd``.
+    """
     return convert_psd(psd, INTERNAL, target)
 
 
 def convert_wavenumber(wavenumber: ArrayLike, source: str, target: str) -> NDArray[np.float64]:
     """Wave numbers from unit ``source`` to ``target`` (``Omega = 2 pi n``).
+
+    Parameters
+    ----------
+    wavenumber : array_like
+        Wave numbers in unit ``source``.
+    source : {"rad/m", "cycle/m"}
+        Their unit.
+    target : {"rad/m", "cycle/m"}
+        The unit wanted.
+
+    Returns
+    -------
+    ndarray
+        The wave numbers in unit ``target``, the shape of ``wavenumber``.
+
+    Raises
+    ------
+    InputError
+        For an unknown unit.
 
     Examples
     --------
@@ -172,7 +243,18 @@ def convert_wavenumber(wavenumber: ArrayLike, source: str, target: str) -> NDArr
 
 
 def wavelength_to_wavenumber(wavelength: ArrayLike) -> NDArray[np.float64]:
-    """``Omega = 2 pi / wavelength`` [rad/m] for wavelengths [m] (``inf`` gives 0)."""
+    """``Omega = 2 pi / wavelength`` [rad/m] for wavelengths [m] (``inf`` gives 0).
+
+    Parameters
+    ----------
+    wavelength : array_like
+        Wavelengths [m], > 0; ``inf`` allowed.
+
+    Returns
+    -------
+    ndarray
+        Wave numbers [rad/m], the shape of ``wavelength``.
+    """
     lam = np.asarray(wavelength, dtype=float)
     with np.errstate(divide="ignore"):
         return 2.0 * np.pi / lam

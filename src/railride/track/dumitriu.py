@@ -75,14 +75,47 @@ class DumitriuSpectrum(TrackSpectrum):
                                           f"{a!r}")])
 
     def psd(self, wavenumber: ArrayLike) -> NDArray[np.float64]:
+        """``S(Omega) = A / (B + Omega)^3`` [m^2 / (rad/m)], eq. (16) of [1]_.
+
+        Parameters
+        ----------
+        wavenumber : array_like
+            Wave numbers ``Omega`` [rad/m], >= 0.
+
+        Returns
+        -------
+        ndarray
+            The PSD in the internal convention [m^2/(rad/m)], two-sided, ``sigma^2 =
+            (1/pi) int S dOmega``, the shape of ``wavenumber``.
+        """
         omega_s = np.asarray(wavenumber, dtype=float)
         return self.a / (self.b + omega_s) ** 3
 
     def variance(self, wavenumber_min: float = 0.0, wavenumber_max: float = math.inf) -> float:
-        """Closed form ``A / (2 pi) [(B + O1)^-2 - (B + O2)^-2]`` [m^2]."""
+        """Closed form ``A / (2 pi) [(B + O1)^-2 - (B + O2)^-2]`` [m^2].
+
+        Parameters
+        ----------
+        wavenumber_min : float
+            Lower end of the band [rad/m], >= 0.
+        wavenumber_max : float
+            Upper end of the band [rad/m], ``inf`` for no limit.
+
+        Returns
+        -------
+        float
+            The variance of the profile over the band [m^2].
+        """
         wavenumber_min, wavenumber_max = check_band(wavenumber_min, wavenumber_max)
         upper = 0.0 if math.isinf(wavenumber_max) else (self.b + wavenumber_max) ** -2
         return self.a / (2 * math.pi) * ((self.b + wavenumber_min) ** -2 - upper)
 
     def describe(self) -> dict[str, float | str]:
+        """Name and parameters, for result files.
+
+        Returns
+        -------
+        dict
+            ``name``, ``A`` [m^2 (rad/m)^2] and ``B`` [rad/m].
+        """
         return {"name": self.name, "A": self.a, "B": self.b}

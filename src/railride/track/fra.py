@@ -130,7 +130,18 @@ class FraSpectrum(NativeSpectrum):
         self.k = K
 
     def native_psd(self, wavenumber: ArrayLike) -> NDArray[np.float64]:
-        """``S_v(Omega)`` [cm^2/(rad/m)], one-sided, ``Omega`` [rad/m] (``inf`` at 0)."""
+        """``S_v(Omega)`` [cm^2/(rad/m)], one-sided, ``Omega`` [rad/m] (``inf`` at 0).
+
+        Parameters
+        ----------
+        wavenumber : array_like
+            Wave numbers in the native unit [rad/m].
+
+        Returns
+        -------
+        ndarray
+            The PSD [cm^2/(rad/m)], one-sided, as the source states it.
+        """
         o2 = np.asarray(wavenumber, dtype=float) ** 2
         with np.errstate(divide="ignore"):
             return self.k * self.a_v * self.omega_c**2 / (o2 * (o2 + self.omega_c**2))
@@ -140,6 +151,23 @@ class FraSpectrum(NativeSpectrum):
 
         ``1e-4 k A_v [(1/O1 - 1/O2) - int_O1^O2 dOmega / (Omega^2 + Omega_c^2)]``, from
         ``Omega_c^2 / (Omega^2 (Omega^2 + Omega_c^2)) = 1/Omega^2 - 1/(Omega^2 + Omega_c^2)``.
+
+        Parameters
+        ----------
+        wavenumber_min : float
+            Lower end of the band [rad/m], > 0.
+        wavenumber_max : float
+            Upper end of the band [rad/m], ``inf`` for no limit.
+
+        Returns
+        -------
+        float
+            The variance of the profile over the band [m^2].
+
+        Raises
+        ------
+        InputError
+            If ``wavenumber_min`` is 0: the PSD grows like ``1/Omega^2`` there.
         """
         lo, hi = check_band(wavenumber_min, wavenumber_max)
         if lo == 0:
@@ -157,6 +185,14 @@ class FraSpectrum(NativeSpectrum):
         return cm2 * LENGTH_UNITS["cm"] ** 2
 
     def describe(self) -> dict[str, float | str]:
+        """Name and parameters, for result files.
+
+        Returns
+        -------
+        dict
+            ``name``, ``track_class``, ``A_v`` [cm^2 rad/m], ``Omega_c`` [rad/m], ``k``
+            [-], the native convention and the stated wavelength range [m].
+        """
         return self._describe(
             track_class=self.track_class, A_v=self.a_v, Omega_c=self.omega_c, k=self.k
         )

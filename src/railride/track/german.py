@@ -72,6 +72,14 @@ class GermanSpectrum(OreB176Spectrum):
         self.interference = interference
 
     def describe(self) -> dict[str, float | str]:
+        """Name and parameters, for result files.
+
+        Returns
+        -------
+        dict
+            ``name``, ``interference``, ``A`` [m rad], ``Omega_c`` and ``Omega_r``
+            [rad/m], the native convention and the stated wavelength range [m].
+        """
         return self._describe(
             interference=self.interference, A=self.a, Omega_c=self.omega_c,
             Omega_r=self.omega_r,

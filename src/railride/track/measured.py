@@ -80,6 +80,19 @@ class PsdTable:
 def read_psd_csv(path: str | os.PathLike[str], sides: str | None = None) -> PsdTable:
     """Read and check a PSD CSV file (module docstring for the format).
 
+    Parameters
+    ----------
+    path : str or path-like
+        The CSV file.
+    sides : {"one-sided", "two-sided", "fourier"}, optional
+        Sidedness of the PSD, if the file has no ``# sides:`` line (or to confirm it).
+
+    Returns
+    -------
+    PsdTable
+        The wave numbers and PSD values in the file's own units and convention, and its
+        header.
+
     Raises
     ------
     InputError
@@ -305,7 +318,24 @@ class MeasuredSpectrum(TrackSpectrum):
         return np.clip(k, self.wavenumber[0], self.wavenumber[-1])
 
     def psd(self, wavenumber: ArrayLike) -> NDArray[np.float64]:
-        """``S(Omega)`` [m^2/(rad/m)], log-log interpolated; refused outside the table."""
+        """``S(Omega)`` [m^2/(rad/m)], log-log interpolated; refused outside the table.
+
+        Parameters
+        ----------
+        wavenumber : array_like
+            Wave numbers ``Omega`` [rad/m] within the tabulated range.
+
+        Returns
+        -------
+        ndarray
+            The PSD in the internal convention [m^2/(rad/m)], two-sided, the shape of
+            ``wavenumber``.
+
+        Raises
+        ------
+        InputError
+            If a wave number lies outside the table.
+        """
         omega = np.asarray(wavenumber, dtype=float)
         lo, hi = self._omega_range
         bad = ~((omega >= lo * (1 - _EDGE)) & (omega <= hi * (1 + _EDGE)))
@@ -320,6 +350,23 @@ class MeasuredSpectrum(TrackSpectrum):
         """Exact variance of the interpolated PSD over a band [m^2].
 
         The default band is the whole table; a band reaching outside it is refused.
+
+        Parameters
+        ----------
+        wavenumber_min : float, optional
+            Lower end of the band [rad/m]; default the first tabulated wave number.
+        wavenumber_max : float, optional
+            Upper end of the band [rad/m]; default the last tabulated wave number.
+
+        Returns
+        -------
+        float
+            The variance of the profile over the band [m^2].
+
+        Raises
+        ------
+        InputError
+            If the band reaches outside the table.
         """
         lo_t, hi_t = self._omega_range
         lo = lo_t if wavenumber_min is None else wavenumber_min
@@ -346,10 +393,31 @@ class MeasuredSpectrum(TrackSpectrum):
     def rms(
         self, wavenumber_min: float | None = None, wavenumber_max: float | None = None
     ) -> float:
-        """RMS of the profile over a band (default: the whole table) [m]."""
+        """RMS of the profile over a band (default: the whole table) [m].
+
+        Parameters
+        ----------
+        wavenumber_min : float, optional
+            Lower end of the band [rad/m]; default the first tabulated wave number.
+        wavenumber_max : float, optional
+            Upper end of the band [rad/m]; default the last tabulated wave number.
+
+        Returns
+        -------
+        float
+            ``sqrt(variance)`` [m].
+        """
         return math.sqrt(self.variance(wavenumber_min, wavenumber_max))
 
     def describe(self) -> dict[str, float | str]:
+        """Name and parameters, for result files.
+
+        Returns
+        -------
+        dict
+            ``name``, ``path``, the file's convention, the number of ``rows`` and the
+            tabulated wavelength range [m].
+        """
         lam_min, lam_max = self.valid_wavelength_range
         return {
             "name": self.name,

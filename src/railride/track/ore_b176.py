@@ -88,7 +88,24 @@ _LEVELS = {"low": A_LOW, "high": A_HIGH}
 def roll_off_psd(
     omega: ArrayLike, a: float, omega_c: float = OMEGA_C, omega_r: float = OMEGA_R
 ) -> NDArray[np.float64]:
-    """``A Omega_c^2 / ((Omega^2 + Omega_r^2)(Omega^2 + Omega_c^2))`` [m^2/(rad/m)]."""
+    """``A Omega_c^2 / ((Omega^2 + Omega_r^2)(Omega^2 + Omega_c^2))`` [m^2/(rad/m)].
+
+    Parameters
+    ----------
+    omega : array_like
+        Wave numbers ``Omega`` [rad/m].
+    a : float
+        ``A`` [m rad] (``A_v`` of the level).
+    omega_c : float
+        ``Omega_c`` [rad/m].
+    omega_r : float
+        ``Omega_r`` [rad/m].
+
+    Returns
+    -------
+    ndarray
+        The one-sided PSD [m^2/(rad/m)], the shape of ``omega``.
+    """
     o2 = np.asarray(omega, dtype=float) ** 2
     return a * omega_c**2 / ((o2 + omega_r**2) * (o2 + omega_c**2))
 
@@ -100,6 +117,24 @@ def roll_off_integral(
 
     By partial fractions, ``A Omega_c^2 / (Omega_c^2 - Omega_r^2)`` times
     ``int dOmega / (Omega^2 + Omega_r^2) - int dOmega / (Omega^2 + Omega_c^2)``.
+
+    Parameters
+    ----------
+    lower : float
+        Lower wave number [rad/m], >= 0.
+    upper : float
+        Upper wave number [rad/m], >= ``lower``; ``inf`` allowed.
+    a : float
+        ``A`` [m rad].
+    omega_c : float
+        ``Omega_c`` [rad/m].
+    omega_r : float
+        ``Omega_r`` [rad/m], different from ``omega_c``.
+
+    Returns
+    -------
+    float
+        The integral [m^2]: the variance over the band of the one-sided PSD.
     """
     scale = a * omega_c**2 / (omega_c**2 - omega_r**2)
     return scale * (
@@ -129,15 +164,47 @@ class OreB176Spectrum(NativeSpectrum):
         self.omega_r = OMEGA_R
 
     def native_psd(self, wavenumber: ArrayLike) -> NDArray[np.float64]:
-        """``S_v(Omega)`` [m^2/(rad/m)], one-sided, ``Omega`` [rad/m]."""
+        """``S_v(Omega)`` [m^2/(rad/m)], one-sided, ``Omega`` [rad/m].
+
+        Parameters
+        ----------
+        wavenumber : array_like
+            Wave numbers in the native unit [rad/m].
+
+        Returns
+        -------
+        ndarray
+            The PSD [m^2/(rad/m)], one-sided, as the source states it.
+        """
         return roll_off_psd(wavenumber, self.a, self.omega_c, self.omega_r)
 
     def variance(self, wavenumber_min: float = 0.0, wavenumber_max: float = math.inf) -> float:
-        """Closed form ``int S_v dOmega`` over the band [m^2] (:func:`roll_off_integral`)."""
+        """Closed form ``int S_v dOmega`` over the band [m^2] (:func:`roll_off_integral`).
+
+        Parameters
+        ----------
+        wavenumber_min : float
+            Lower end of the band [rad/m], >= 0.
+        wavenumber_max : float
+            Upper end of the band [rad/m], ``inf`` for no limit.
+
+        Returns
+        -------
+        float
+            The variance of the profile over the band [m^2].
+        """
         lo, hi = check_band(wavenumber_min, wavenumber_max)
         return roll_off_integral(lo, hi, self.a, self.omega_c, self.omega_r)
 
     def describe(self) -> dict[str, float | str]:
+        """Name and parameters, for result files.
+
+        Returns
+        -------
+        dict
+            ``name``, ``level``, ``A`` [m rad], ``Omega_c`` and ``Omega_r`` [rad/m], the
+            native convention and the stated wavelength range [m].
+        """
         return self._describe(
             level=self.level, A=self.a, Omega_c=self.omega_c, Omega_r=self.omega_r
         )

@@ -84,12 +84,36 @@ class SncfSpectrum(NativeSpectrum):
         self.n0 = N0
 
     def native_psd(self, wavenumber: ArrayLike) -> NDArray[np.float64]:
-        """``G(n)`` [m^2/(cycle/m)], one-sided, ``n`` [cycle/m]."""
+        """``G(n)`` [m^2/(cycle/m)], one-sided, ``n`` [cycle/m].
+
+        Parameters
+        ----------
+        wavenumber : array_like
+            Wave numbers in the native unit [cycle/m].
+
+        Returns
+        -------
+        ndarray
+            The PSD [m^2/(cycle/m)], one-sided, as the source states it.
+        """
         n = np.asarray(wavenumber, dtype=float)
         return self.a / (1.0 + n / self.n0) ** 3
 
     def variance(self, wavenumber_min: float = 0.0, wavenumber_max: float = math.inf) -> float:
-        """Closed form ``int G dn`` over the band (given in rad/m) [m^2]."""
+        """Closed form ``int G dn`` over the band (given in rad/m) [m^2].
+
+        Parameters
+        ----------
+        wavenumber_min : float
+            Lower end of the band [rad/m], >= 0.
+        wavenumber_max : float
+            Upper end of the band [rad/m], ``inf`` for no limit.
+
+        Returns
+        -------
+        float
+            The variance of the profile over the band [m^2].
+        """
         lo, hi = check_band(wavenumber_min, wavenumber_max)
         omega0 = 2 * math.pi * self.n0
         x_lo = 1.0 + lo / omega0
@@ -101,4 +125,12 @@ class SncfSpectrum(NativeSpectrum):
         return self.a * self.n0 / 2.0 * bracket
 
     def describe(self) -> dict[str, float | str]:
+        """Name and parameters, for result files.
+
+        Returns
+        -------
+        dict
+            ``name``, ``quality``, ``A`` [m^3], ``n0`` [cycle/m], the native
+            convention and the stated wavelength range [m].
+        """
         return self._describe(quality=self.quality, A=self.a, n0=self.n0)
