@@ -21,6 +21,7 @@ __all__ = [
     "check_finite_positive",
     "check_speed",
     "check_work",
+    "resolve_speed",
 ]
 
 import contextlib
@@ -28,6 +29,7 @@ import contextvars
 import math
 import os
 from collections.abc import Iterator
+from typing import Any
 
 
 class RailrideError(ValueError):
@@ -149,6 +151,49 @@ def check_speed(value: float, name: str = "speed") -> float:
             f"got {value!r} m/s ({v * 3.6:.4g} km/h)"
         )])
     return v
+
+
+def resolve_speed(speed: Any, speed_kmh: Any, name: str = "speed") -> Any:
+    """The speed in m/s from exactly one of ``speed`` [m/s] and ``speed_kmh`` [km/h].
+
+    railride's API takes speeds in SI, ``speed`` [m/s], everywhere; every function that
+    takes a speed also accepts ``speed_kmh=`` [km/h] instead, for the unit railway
+    engineers quote (``docs/conventions.md``).
+
+    Parameters
+    ----------
+    speed : float or array_like or None
+        Speed [m/s].
+    speed_kmh : float or array_like or None
+        The same in km/h.
+    name : str
+        Argument name used in the message.
+
+    Returns
+    -------
+    float or ndarray
+        The speed [m/s] (``speed_kmh / 3.6`` when it is given), not yet range-checked.
+
+    Raises
+    ------
+    InputError
+        If both or neither are given.
+    """
+    if speed is None and speed_kmh is None:
+        raise InputError([(name, "give the speed: speed [m/s] or speed_kmh [km/h]")])
+    if speed is not None and speed_kmh is not None:
+        raise InputError([(name, f"give one of speed [m/s] and speed_kmh [km/h], not both "
+                                 f"(got speed={speed!r}, speed_kmh={speed_kmh!r})")])
+    if speed is not None:
+        return speed
+    try:
+        import numpy as np
+
+        kmh = np.asarray(speed_kmh, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError([(f"{name}_kmh", f"must be a number [km/h], got {speed_kmh!r}")]) \
+            from None
+    return float(kmh) / 3.6 if kmh.ndim == 0 else kmh / 3.6
 
 
 class NonFiniteResultError(RailrideError):

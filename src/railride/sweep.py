@@ -53,7 +53,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import __version__
-from .errors import InputError, RailrideError, RailrideWarning, check_work
+from .errors import InputError, RailrideError, RailrideWarning, check_work, resolve_speed
 from .linalg import solve_pattern
 from .model import build_model
 from .response import axle_inputs, axle_transfer, check_filtering, output_rows
@@ -104,7 +104,7 @@ _BYTES_PER_SPEED = 3e5
 _SECONDS_PER_SPEED = 3e-3
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class SweepSpec:
     """What a sweep computes.
 
@@ -113,6 +113,10 @@ class SweepSpec:
     vehicle : Vehicle
     speed_kmh, zeta_primary, zeta_secondary, x : ndarray
         The axes of the cube (speeds [km/h], damping ratios [-], car body points [m]).
+    speed : ndarray
+        The speeds in SI [m/s]. Give either ``speed`` or ``speed_kmh``
+        (:func:`railride.errors.resolve_speed`); both are set from the one given, and the
+        cube's axis is ``speed_kmh``. All fields are keywords.
     band : Band
         Default :data:`railride.spectra.DEFAULT_BAND` (0.4-80 Hz).
     track : TrackSpectrum
@@ -124,16 +128,35 @@ class SweepSpec:
     """
 
     vehicle: Vehicle
-    speed_kmh: NDArray[np.float64]
+    # both speeds are arrays after __post_init__, which sets them from the one given
+    speed_kmh: NDArray[np.float64] = None  # type: ignore[assignment]
     zeta_primary: NDArray[np.float64]
     zeta_secondary: NDArray[np.float64]
     x: NDArray[np.float64]
+    speed: NDArray[np.float64] = dataclasses.field(
+        default=None, compare=False)  # type: ignore[arg-type]
     band: Band = DEFAULT_BAND
     track: TrackSpectrum = dataclasses.field(default_factory=paper_track)
     filtering: str = "geometric"
     level: int = 0
 
     def __post_init__(self) -> None:
+        if self.speed is not None and self.speed_kmh is not None:
+            # dataclasses.replace passes both back: accept them when they agree
+            if np.allclose(np.asarray(self.speed, dtype=float) * 3.6,
+                           np.asarray(self.speed_kmh, dtype=float), rtol=1e-12, atol=0):
+                object.__setattr__(self, "speed", None)
+        resolve_speed(self.speed, self.speed_kmh, "speed")  # exactly one of the two
+        given = self.speed_kmh if self.speed_kmh is not None else self.speed
+        try:
+            kmh = np.atleast_1d(np.asarray(given, dtype=float))
+        except (TypeError, ValueError):
+            name = "speed_kmh" if self.speed_kmh is not None else "speed"
+            raise InputError([(name, f"must be numbers, got {given!r}")]) from None
+        if self.speed_kmh is None:
+            kmh = kmh * 3.6
+        object.__setattr__(self, "speed_kmh", kmh)
+        object.__setattr__(self, "speed", kmh / 3.6)
         n_speed = int(np.size(self.speed_kmh))
         n = n_speed * self.n_designs
         n_x = max(int(np.size(self.x)), 1)

@@ -1,0 +1,39 @@
+"""One speed convention in the API: SI ``speed`` [m/s], ``speed_kmh=`` [km/h] instead
+(railride.errors.resolve_speed)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import railride
+from railride.errors import InputError, resolve_speed
+from railride.sweep import SweepSpec
+
+
+def test_resolve_speed() -> None:
+    assert resolve_speed(20.0, None) == 20.0
+    assert resolve_speed(None, 72.0) == pytest.approx(20.0, rel=1e-15)
+    np.testing.assert_allclose(resolve_speed(None, [36.0, 72.0]), [10.0, 20.0], rtol=1e-15)
+    with pytest.raises(InputError, match="not both"):
+        resolve_speed(20.0, 72.0)
+    with pytest.raises(InputError, match="give the speed"):
+        resolve_speed(None, None)
+    with pytest.raises(InputError, match="speed_kmh: must be a number"):
+        resolve_speed(None, "fast")
+
+
+def _spec(**speed: object) -> SweepSpec:
+    return SweepSpec(vehicle=railride.paper_vehicle(), zeta_primary=np.array([0.3]),
+                     zeta_secondary=np.array([0.1]), x=np.array([0.0]), **speed)
+
+
+def test_sweep_spec_takes_either_speed() -> None:
+    a, b = _spec(speed_kmh=[72.0, 144.0]), _spec(speed=[20.0, 40.0])
+    np.testing.assert_allclose(a.speed, [20.0, 40.0], rtol=1e-15)
+    np.testing.assert_allclose(b.speed_kmh, [72.0, 144.0], rtol=1e-15)
+    assert a.fingerprint() == b.fingerprint()
+    with pytest.raises(InputError, match="not both"):
+        _spec(speed=[20.0], speed_kmh=[80.0])
+    with pytest.raises(InputError, match="give the speed"):
+        _spec()
