@@ -37,3 +37,15 @@ def test_sweep_spec_takes_either_speed() -> None:
         _spec(speed=[20.0], speed_kmh=[80.0])
     with pytest.raises(InputError, match="give the speed"):
         _spec()
+
+
+def test_comfort_and_simulate_take_speed_kmh() -> None:
+    v = railride.paper_vehicle()
+    a = railride.comfort.comfort(v, 160 / 3.6, [0.0, 9.6])
+    b = railride.comfort.comfort(v, x=[0.0, 9.6], speed_kmh=160.0)
+    np.testing.assert_allclose(b.comfort_index_n, a.comfort_index_n, rtol=1e-12)
+    s1 = railride.simulate.simulate(v, 120 / 3.6, 300.0, seed=2)
+    s2 = railride.simulate.simulate(v, length=300.0, seed=2, speed_kmh=120.0)
+    np.testing.assert_allclose(s2.carbody, s1.carbody, rtol=1e-12, atol=1e-15)
+    with pytest.raises(InputError, match="length"):
+        railride.simulate.simulate(v, speed_kmh=120.0, seed=2)

@@ -41,6 +41,7 @@ from .errors import (
     check_finite_positive,
     check_speed,
     check_work,
+    resolve_speed,
 )
 from .model import LinearModel, _ResultMixin, build_model
 from .profile import TrackProfile, generate_profile
@@ -319,9 +320,10 @@ def _modal_periodic_response(
 
 def simulate(
     vehicle: Vehicle,
-    speed: float,
-    length: float,
+    speed: float | None = None,
+    length: float | None = None,
     *,
+    speed_kmh: float | None = None,
     seed: int,
     x: ArrayLike = 0.0,
     band: Band = DEFAULT_BAND,
@@ -338,7 +340,9 @@ def simulate(
     speed : float
         Speed [m/s].
     length : float
-        Track length [m] (rounded up to a fast FFT size).
+        Track length [m] (rounded up to a fast FFT size); required.
+    speed_kmh : float, optional
+        The speed in km/h instead of ``speed`` (:func:`railride.errors.resolve_speed`).
     seed : int
         Seed of the track phases; the same seed gives the same histories bit for bit.
     x : float or array_like
@@ -369,7 +373,9 @@ def simulate(
         If the run would need more memory or time than the limits of
         :mod:`railride.errors`.
     """
-    speed = check_speed(speed)
+    speed = check_speed(resolve_speed(speed, speed_kmh))
+    if length is None:
+        raise InputError([("length", "give the track length [m]")])
     length = check_finite_positive("length", length)
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
         raise InputError([("seed", f"must be an integer >= 0, got {seed!r}")])

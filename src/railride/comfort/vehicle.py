@@ -214,9 +214,10 @@ class ComfortResult(_ResultMixin):
 
 def comfort(
     vehicle: Vehicle,
-    speed: float,
+    speed: float | None = None,
     x: ArrayLike = 0.0,
     *,
+    speed_kmh: float | None = None,
     band: Band = DEFAULT_BAND,
     track: TrackSpectrum | None = None,
     filtering: str | bool = "geometric",
@@ -234,6 +235,8 @@ def comfort(
         Speed [m/s].
     x : float or array_like
         Car body positions [m] from the centre, positive towards the leading end.
+    speed_kmh : float, optional
+        The speed in km/h instead of ``speed`` (:func:`railride.errors.resolve_speed`).
     band : Band
         Band of the weighted RMS values; default :data:`railride.spectra.DEFAULT_BAND`
         (0.4-80 Hz).
@@ -261,8 +264,10 @@ def comfort(
     >>> [round(float(n), 2) for n in c.comfort_index_n]
     [0.17, 0.5]
     """
+    from ..errors import resolve_speed
     from .iso8041 import check_wb_variant
 
+    speed = resolve_speed(speed, speed_kmh)
     wb = check_wb_variant(wb)
     sperling.ride_index_form(sperling_form)
     if sperling_band not in sperling.BANDS:
