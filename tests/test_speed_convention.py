@@ -41,8 +41,8 @@ def test_sweep_spec_takes_either_speed() -> None:
 
 def test_comfort_and_simulate_take_speed_kmh() -> None:
     v = railride.paper_vehicle()
-    a = railride.comfort.comfort(v, 160 / 3.6, [0.0, 9.6])
-    b = railride.comfort.comfort(v, x=[0.0, 9.6], speed_kmh=160.0)
+    a = railride.comfort.vehicle.comfort(v, 160 / 3.6, [0.0, 9.6])
+    b = railride.comfort.vehicle.comfort(v, x=[0.0, 9.6], speed_kmh=160.0)
     np.testing.assert_allclose(b.comfort_index_n, a.comfort_index_n, rtol=1e-12)
     s1 = railride.simulate.simulate(v, 120 / 3.6, 300.0, seed=2)
     s2 = railride.simulate.simulate(v, length=300.0, seed=2, speed_kmh=120.0)
