@@ -9,6 +9,7 @@ from . import comfort as _comfort  # noqa: F401  (registers the commands)
 from . import core as _core  # noqa: F401
 from . import design as _design  # noqa: F401
 from . import plot as _plot  # noqa: F401
+from . import schema as _schema  # noqa: F401
 from . import simulate as _simulate  # noqa: F401
 from . import studies as _studies  # noqa: F401
 from . import sweep as _sweep  # noqa: F401

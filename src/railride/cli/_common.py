@@ -557,7 +557,11 @@ def _non_finite(what: str, value: Any) -> None:
 
 
 def _emit(data: dict[str, Any]) -> None:
-    """Print ``data`` as JSON, with the versions, the band used and any warnings given."""
+    """Print ``data`` as JSON, with the versions, the band used and any warnings given.
+
+    The object is built through the command's output model (:mod:`.schemas`, the schema
+    ``railride schema COMMAND`` prints); one that does not match it is an internal error.
+    """
     data = {"schema_version": SCHEMA_VERSION, "railride_version": __version__, **data}
     ctx = click.get_current_context(silent=True)
     if ctx is not None:
@@ -565,7 +569,21 @@ def _emit(data: dict[str, Any]) -> None:
             data = {**data, "band": ctx.meta[_BAND].describe()}
         if ctx.meta.get(_WARNINGS):
             data = {**data, "warnings": list(ctx.meta[_WARNINGS])}
-    click.echo(json.dumps(_json_safe(data), indent=2, allow_nan=False))
+    data = _json_safe(data)
+    if ctx is not None:
+        from .schemas import conform  # loads pydantic: with --json only
+
+        data = conform(_command_path(ctx), data)
+    click.echo(json.dumps(data, indent=2, allow_nan=False))
+
+
+def _command_path(ctx: click.Context) -> str:
+    """The running command's path below ``railride``: ``rms``, ``track show``."""
+    names = []
+    while ctx.parent is not None:
+        names.append(ctx.command.name or "")
+        ctx = ctx.parent
+    return " ".join(reversed(names)) or (ctx.command.name or "")
 
 
 def _table(
