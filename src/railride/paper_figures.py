@@ -1,7 +1,8 @@
 """Figures 2-8 of the reference paper, drawn from a :class:`~railride.reproduction.Reproduction`.
 
 Line styles follow the paper: solid 120 km/h, dashed 180 km/h, dash-dot 240 km/h, dotted
-non-filtering (or the wheelbase envelope in Figures 2 and 3).
+non-filtering (or the wheelbase envelope in Figures 2 and 3). Every figure is drawn in the
+shared style of :mod:`railride.plots`, its optima labelled clear of the curves.
 """
 
 from __future__ import annotations
@@ -13,8 +14,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import closed_form
-from .plots import PAPER_STYLES, new_axes, save
+from . import closed_form, plots
+from .plots import COLOURS, PAPER_STYLES, band_label, label_optimum, new_axes, style
 from .response import frequency_response
 from .vehicle import paper_vehicle
 
@@ -23,32 +24,44 @@ if TYPE_CHECKING:
 
 _F = np.linspace(0.0, 20.0, 4001)
 
+#: Colours of the paper's speeds (the same in every figure).
+_COLOUR = {120: COLOURS[0], 180: COLOURS[1], 240: COLOURS[2]}
+
 
 def _filter_figure(kind: str, path: Path) -> Path:
     v = paper_vehicle()
-    fig, axes = new_axes(2, 1, figsize=(7, 6), sharex=True)
     w = 2 * np.pi * _F
-    for ax, kmh in zip(axes, (120, 240), strict=True):
-        speed = kmh / 3.6
-        if kind == "bounce":
-            h = np.abs(closed_form.filter_bounce(w, speed, v.a1, v.a2))
-            name = "$|H_v^+|$"
-        else:
-            h = np.abs(closed_form.filter_pitch(w, speed, v.a1, v.a2))
-            name = "$|H_v^-|$"
-        env = np.abs(np.cos(w * v.a1 / speed))
-        ax.plot(_F, h, "-", lw=1.0, label=name)
-        ax.plot(_F, env, ":", color="k", label="wheelbase envelope $|\\cos(\\omega a_1/V)|$")
-        ax.set_title(f"{kmh} km/h")
-        ax.set_ylabel("input gain [-]")
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
-    axes[-1].set_xlabel("frequency [Hz]")
-    title = "Fig. 2: filtering at the car body centre (bounce)" if kind == "bounce" else (
-        "Fig. 3: filtering above the bogie (car body pitch)"
-    )
-    fig.suptitle(title)
-    return save(fig, path)
+    if kind == "bounce":
+        sym, phase, trig = "$|H_v^+|$", "in-phase", "\\cos"
+        where = "car body bounce, seen at the centre x = 0 m"
+    else:
+        sym, phase, trig = "$|H_v^-|$", "antiphase", "\\sin"
+        where = f"car body pitch, seen above the bogie x = {v.a2:g} m"
+    with style():
+        fig, axes = new_axes(2, 1, figsize=(7, 5.6), sharex=True)
+        for ax, kmh in zip(axes, (120, 240), strict=True):
+            speed = kmh / 3.6
+            if kind == "bounce":
+                h = np.abs(closed_form.filter_bounce(w, speed, v.a1, v.a2))
+            else:
+                h = np.abs(closed_form.filter_pitch(w, speed, v.a1, v.a2))
+            env = np.abs(np.cos(w * v.a1 / speed))
+            ax.plot(_F, h, "-", lw=1.0, color=COLOURS[0],
+                    label=f"{sym} = $|\\cos(\\omega a_1/V)\\,{trig}(\\omega a_2/V)|$, "
+                          f"{phase} filter of the four axles")
+            ax.plot(_F, env, ":", color="k", lw=1.2,
+                    label="wheelbase envelope $|\\cos(\\omega a_1/V)|$ (one bogie)")
+            ax.set_title(f"{kmh} km/h")
+            ax.set_ylabel(f"{phase} filter {sym} [-]")
+            ax.set_ylim(0.0, 1.04)
+            ax.set_xlim(float(_F[0]), float(_F[-1]))
+        axes[-1].set_xlabel("frequency [Hz]")
+        handles, labels = axes[0].get_legend_handles_labels()
+        fig.legend(handles, labels, loc="outside lower center", ncols=1)
+        no = 2 if kind == "bounce" else 3
+        plots.suptitle(fig, f"Fig. {no}: {phase} wheelbase filter {sym} of the paper's vehicle "
+                     f"($a_1$ = {v.a1:g} m, $a_2$ = {v.a2:g} m): {where}")
+        return plots.save(fig, path)
 
 
 def _figure4(path: Path) -> Path:
@@ -56,90 +69,114 @@ def _figure4(path: Path) -> Path:
     from dataclasses import replace
 
     v = replace(paper_vehicle(), primary_damping=15.3e3, secondary_damping=11.0e3)
-    fig, axes = new_axes(1, 2, figsize=(11, 4.2), sharey=True)
-    for j, (ax, x, title) in enumerate(
-        zip(axes, (0.0, v.a2), ("(a) car body centre", "(b) above the bogie"), strict=True)
-    ):
-        for kmh in (120, 180, 240):
-            r = frequency_response(v, _F, kmh / 3.6, x)
-            ax.plot(_F, np.abs(r.carbody[:, 0]), PAPER_STYLES[kmh], lw=1.0, label=f"{kmh} km/h")
-        r = frequency_response(v, _F, 120 / 3.6, x, filtering="none")
-        ax.plot(_F, np.abs(r.carbody[:, 0]), PAPER_STYLES["none"], color="k",
-                label="non-filtering")
-        ax.set_yscale("log")
-        ax.set_ylim(1e-4, 10)
-        ax.set_xlabel("frequency [Hz]")
-        ax.set_title(title)
-        ax.grid(True, which="both", alpha=0.3)
-        if j == 0:
-            ax.set_ylabel("acceleration magnification factor [-]")
-            ax.legend(fontsize=8)
-    fig.suptitle("Fig. 4: frequency response, $c_1$ = 15.3 kN s/m, $c_2$ = 11 kN s/m")
-    return save(fig, path)
+    with style():
+        fig, axes = new_axes(1, 2, figsize=(10, 4.4), sharey=True)
+        for j, (ax, x, title) in enumerate(zip(
+                axes, (0.0, v.a2), ("(a) car body centre, x = 0 m",
+                                    f"(b) above the bogie, x = {v.a2:g} m"), strict=True)):
+            for kmh in (120, 180, 240):
+                r = frequency_response(v, _F, kmh / 3.6, x)
+                ax.plot(_F, np.abs(r.carbody[:, 0]), PAPER_STYLES[kmh], lw=1.0,
+                        color=_COLOUR[kmh], label=f"{kmh} km/h")
+            r = frequency_response(v, _F, 120 / 3.6, x, filtering="none")
+            ax.plot(_F, np.abs(r.carbody[:, 0]), PAPER_STYLES["none"], color="k", lw=1.2,
+                    label="non-filtering")
+            ax.set_yscale("log")
+            ax.set_ylim(1e-4, 10)
+            ax.set_xlim(float(_F[0]), float(_F[-1]))
+            ax.set_xlabel("frequency [Hz]")
+            ax.set_title(title)
+            if j == 0:
+                ax.set_ylabel("acceleration magnification factor [-]")
+        handles, labels = axes[0].get_legend_handles_labels()
+        fig.legend(handles, labels, loc="outside lower center", ncols=4)
+        plots.suptitle(fig, "Fig. 4: frequency response of the paper's vehicle, "
+                     "$c_1$ = 15.3 kN s/m, $c_2$ = 11 kN s/m")
+        return plots.save(fig, path)
 
 
 def _figure5(rep: Reproduction, path: Path) -> Path:
     c = rep.curves
-    fig, ax = new_axes(figsize=(7, 4.2))
-    for kmh in (120, 180, 240):
-        (line,) = ax.plot(c["fig5_zeta"], c[f"fig5_{kmh}"], PAPER_STYLES[kmh], label=f"{kmh} km/h")
-        z, val = c[f"fig5_opt_{kmh}"]
-        ax.plot([z], [val], "o", color=line.get_color())
-        ax.annotate(f"{z:.3f}", (z, val), textcoords="offset points", xytext=(0, -14),
-                    ha="center", fontsize=8)
-    ax.set_xlabel("primary damping ratio $\\zeta_b$ [-]")
-    ax.set_ylabel("bogie pitch acceleration above the axle, RMS [m/s$^2$]")
-    ax.set_title(f"Fig. 5: optimal primary damping ({rep.band})", fontsize=10)
-    ax.grid(True, alpha=0.3)
-    ax.legend()
-    return save(fig, path)
+    zc = paper_vehicle().secondary_damping_ratio
+    with style():
+        fig, ax = new_axes(figsize=(7, 4.4))
+        for kmh in (120, 180, 240):
+            ax.plot(c["fig5_zeta"], c[f"fig5_{kmh}"], PAPER_STYLES[kmh], color=_COLOUR[kmh],
+                    label=f"{kmh} km/h")
+        for kmh in (120, 180, 240):
+            z, val = c[f"fig5_opt_{kmh}"]
+            ax.plot([z], [val], "o", ms=5, color=_COLOUR[kmh], zorder=4)
+            label_optimum(ax, z, val, f"{z:.3f}", color=_COLOUR[kmh])
+        ax.set_xlabel("primary damping ratio $\\zeta_b$ [-]")
+        ax.set_ylabel("bogie pitch acceleration above the axle, RMS [m/s$^2$]")
+        zeta = np.asarray(c["fig5_zeta"], dtype=float)
+        ax.set_xlim(float(zeta[0]), float(zeta[-1]))
+        ax.legend(loc="upper center", ncols=3)
+        ax.margins(y=0.08)
+        plots.set_title(ax, "Fig. 5: optimal primary damping of the paper's vehicle, bogie "
+                            f"pitch above the axle; $\\zeta_c$ = {zc:.3f}, "
+                            f"{band_label(rep.band)}")
+        return plots.save(fig, path)
 
 
 def _secondary_figure(rep: Reproduction, path: Path, column: int, fig_no: int) -> Path:
+    from .reproduction import PUBLISHED
+
     c = rep.curves
+    v = paper_vehicle()
     where = "centre" if column == 0 else "above_bogie"
-    fig, axes = new_axes(1, 2, figsize=(11, 4.2))
-    for ax, filt, title in zip(
-        axes, ("none", "geometric"), ("(a) non-filtering", "(b) filtering"), strict=True
-    ):
-        key = f"secondary_{where}_{'no_filtering' if filt == 'none' else 'filtering'}"
-        for kmh in (120, 180, 240):
-            (line,) = ax.plot(c["fig67_zeta"], c[f"fig67_{filt}_{kmh}"][:, column],
-                              PAPER_STYLES[kmh], label=f"{kmh} km/h")
-            z, val = c[f"{key}_opt_{kmh}"]
-            ax.plot([z], [val], "o", color=line.get_color())
-            ax.annotate(f"{z:.3f}", (z, val), textcoords="offset points", xytext=(0, -14),
-                        ha="center", fontsize=8)
-        ax.set_xlabel("secondary damping ratio $\\zeta_c$ [-]")
-        ax.set_title(title)
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8)
-    axes[0].set_ylabel("car body acceleration RMS [m/s$^2$]")
-    label = "at the centre" if column == 0 else "above the leading bogie"
-    fig.suptitle(f"Fig. {fig_no}: optimal secondary damping {label}")
-    return save(fig, path)
+    with style():
+        fig, axes = new_axes(1, 2, figsize=(10, 4.4))
+        for ax, filt, title in zip(axes, ("none", "geometric"),
+                                   ("(a) non-filtering", "(b) filtering"), strict=True):
+            key = f"secondary_{where}_{'no_filtering' if filt == 'none' else 'filtering'}"
+            for kmh in (120, 180, 240):
+                ax.plot(c["fig67_zeta"], c[f"fig67_{filt}_{kmh}"][:, column],
+                        PAPER_STYLES[kmh], color=_COLOUR[kmh], label=f"{kmh} km/h")
+            for kmh in (120, 180, 240):
+                z, val = c[f"{key}_opt_{kmh}"]
+                ax.plot([z], [val], "o", ms=5, color=_COLOUR[kmh], zorder=4)
+                label_optimum(ax, z, val, f"{z:.3f}", color=_COLOUR[kmh])
+            zeta = np.asarray(c["fig67_zeta"], dtype=float)
+            ax.set_xlim(float(zeta[0]), float(zeta[-1]))
+            ax.margins(y=0.08)
+            ax.set_xlabel("secondary damping ratio $\\zeta_c$ [-]")
+            ax.set_title(title)
+        axes[0].set_ylabel("car body acceleration RMS [m/s$^2$]")
+        handles, labels = axes[0].get_legend_handles_labels()
+        fig.legend(handles, labels, loc="outside lower center", ncols=3)
+        label = ("at the car body centre, x = 0 m" if column == 0
+                 else f"above the leading bogie, x = {v.a2:g} m")
+        zb = ", ".join(f"{PUBLISHED['primary'][k]:g}" for k in (120, 180, 240))
+        plots.suptitle(fig, f"Fig. {fig_no}: optimal secondary damping of the paper's vehicle "
+                     f"{label}; $\\zeta_b$ = {zb} (the paper's optimum at each speed), "
+                     f"{band_label(rep.band)}")
+        return plots.save(fig, path)
 
 
 def _figure8(rep: Reproduction, path: Path) -> Path:
     c = rep.curves
     speeds, xs, table = c["fig8_speed_kmh"], c["fig8_x_m"], c["fig8_rms"]
-    fig, axes = new_axes(1, 2, figsize=(12, 4.5))
-    ax = axes[0]
-    for j in range(0, xs.size, 2):
-        ax.plot(speeds, table[:, j], label=f"x = {xs[j]:+.1f} m")
-    ax.set_xlabel("speed [km/h]")
-    ax.set_ylabel("car body acceleration RMS [m/s$^2$]")
-    ax.set_title("(a) along the car body (x > 0: leading end)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    ax = axes[1]
-    mesh = ax.pcolormesh(speeds, xs, table.T, shading="gouraud", cmap="viridis")
-    fig.colorbar(mesh, ax=ax, label="RMS [m/s$^2$]")
-    ax.set_xlabel("speed [km/h]")
-    ax.set_ylabel("x [m]")
-    ax.set_title("(b) map")
-    fig.suptitle("Fig. 8: car body acceleration RMS, $\\zeta_b$ = 0.245, $\\zeta_c$ = 0.180")
-    return save(fig, path)
+    with style():
+        fig, axes = new_axes(1, 2, figsize=(11, 4.4))
+        ax = axes[0]
+        for k, j in enumerate(range(0, xs.size, 2)):
+            ax.plot(speeds, table[:, j], color=COLOURS[k % len(COLOURS)],
+                    label=f"x = {xs[j]:+.1f} m")
+        ax.set_xlim(float(speeds[0]), float(speeds[-1]))
+        ax.set_xlabel("speed [km/h]")
+        ax.set_ylabel("car body acceleration RMS [m/s$^2$]")
+        ax.set_title("(a) along the car body (x > 0: leading end)")
+        ax.legend(loc="upper left")
+        ax = axes[1]
+        plots.draw_map(ax, speeds, xs, table, "car body acceleration RMS [m/s$^2$]",
+                       fmt="%.2f")
+        ax.set_xlabel("speed [km/h]")
+        ax.set_ylabel("car body position x [m] (> 0: leading end)")
+        ax.set_title("(b) over speed and position")
+        plots.suptitle(fig, "Fig. 8: car body acceleration RMS of the paper's vehicle, "
+                     f"$\\zeta_b$ = 0.245, $\\zeta_c$ = 0.180, {band_label(rep.band)}")
+        return plots.save(fig, path)
 
 
 def _jobs(rep: Reproduction, out: Path) -> list[Any]:
@@ -165,6 +202,20 @@ def write_all(rep: Reproduction, out: Path, workers: int | None = None) -> list[
 
     With more than one processor (or ``workers > 1``) a second process, forked from this
     one, draws every other figure while this one draws the rest; the files are the same.
+
+    Parameters
+    ----------
+    rep : Reproduction
+        The curves and optima (:func:`railride.reproduction.reproduce`).
+    out : Path
+        An existing directory.
+    workers : int, optional
+        Processes drawing (default: 2 where there are two processors or more, else 1).
+
+    Returns
+    -------
+    list of Path
+        The seven PNG files, sorted by name.
     """
     import multiprocessing
     import os

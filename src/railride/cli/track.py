@@ -80,7 +80,8 @@ def list_command(as_json: bool) -> None:
 @click.option("--lambda-min", type=float, default=None, help="Shortest wavelength [m].")
 @click.option("--lambda-max", type=float, default=None, help="Longest wavelength [m].")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=None,
-              help="Directory for a PNG of this spectrum against the others.")
+              help="Directory for track_NAME.png: this spectrum against the others, "
+              "one-sided over cycle/m.")
 @json_option
 def show(name: str, track_a: float | None, track_b: float | None, track_file: Path | None,
          track_params: tuple[str, ...], lambda_min: float | None, lambda_max: float | None,
@@ -91,7 +92,8 @@ def show(name: str, track_a: float | None, track_b: float | None, track_file: Pa
     wmin = 0.0 if math.isinf(hi) else 2 * math.pi / hi
     wmax = math.inf if lo == 0 else 2 * math.pi / lo
     sigma = spectrum.rms(wmin, wmax)
-    files = [] if out is None else [_plot_spectra(spectrum, (wmin, wmax), out)]
+    files = [] if out is None else [_plot_spectra(spectrum, (wmin, wmax), out,
+                                               sigma * 1e3)]
     data = {
         "name": name,
         "parameters": spectrum.describe(),
@@ -109,27 +111,19 @@ def show(name: str, track_a: float | None, track_b: float | None, track_file: Pa
            [f"wrote {p}" for p in files], results=False)
 
 
-def _plot_spectra(spectrum: Any, band: tuple[float, float], out: Path) -> Path:
-    import numpy as np
-
-    from ..plots import new_axes, save
+def _plot_spectra(spectrum: Any, band: tuple[float, float], out: Path,
+                  rms_mm: float | None = None) -> Path:
+    """``track_NAME.png`` in ``out``: ``spectrum`` against the spectra railride knows, as
+    one-sided PSDs over cycle/m (two panels), bold over ``band`` [rad/m]."""
+    from ..plots import plot_track_spectra, save
     from ..track import get_spectrum, list_spectra
 
     _make_out(out)
-    fig, ax = new_axes(figsize=(8, 5))
-    omega = np.logspace(-2, 1.3, 400)
-    for n in list_spectra():
-        if n in ("measured", spectrum.name):
-            continue
-        ax.loglog(omega, get_spectrum(n).psd(omega), lw=0.7, alpha=0.6, label=n)
-    inside = (omega >= band[0]) & (omega <= band[1])
-    ax.loglog(omega[inside], spectrum.psd(omega[inside]), "k", lw=2.5,
-              label=f"{spectrum.name} (band)")
-    ax.set_xlabel("wave number $\\Omega$ [rad/m]")
-    ax.set_ylabel("$S(\\Omega)$ [m$^2$/(rad/m)], two-sided, $\\sigma^2 = (1/\\pi)\\int S$")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
-    return save(fig, out / f"track_{spectrum.name}.png")
+    others = [get_spectrum(n) for n in list_spectra() if n not in ("measured", spectrum.name)]
+    ax = plot_track_spectra(spectrum, band, others=others, rms_mm=rms_mm)
+    fig = ax.get_figure()
+    assert fig is not None
+    return save(fig, out / f"track_{spectrum.name}.png")  # type: ignore[arg-type]
 
 
 @track.command("generate")
