@@ -229,3 +229,189 @@ def test_comfort_criterion_takes_the_wb_parameter_set():
         values[wb] = r.rms
     # the two sets differ by -8 % to +13 % between 4 and 16 Hz (docs/comfort.md)
     assert values["Wb-en12299"] != pytest.approx(values["Wb"], rel=1e-3)
+
+
+# -- the search's machinery: many damping ratios at once, Brent's bounded search ------------
+
+#: The rational (Woodbury) form of a damping-ratio line against one dense solve per
+#: design: rounding, relative, of the mean squares.
+LINE_RTOL = 1e-12
+#: The optima of the shared machinery against the reference search below [-].
+SAME_OPTIMUM = 1e-9
+
+
+def _dense_mean_square(vehicles, rows, speed, limits, filtering, level):
+    """Mean squares ``(designs, outputs)`` on quadrature ``level``, written out from the
+    definitions: the Gauss-Legendre nodes of railride.spectra.quadrature_nodes (panels of
+    4 % of the frequency, at most a quarter of the geometric filter's shortest period),
+    weights ``2 w omega^4 G(omega)``, and one pivoted dense solve (LAPACK) per design and
+    node."""
+    from railride.model import build_model
+    from railride.response import axle_inputs
+    from railride.spectra import quadrature_nodes
+    from railride.track import paper_track
+
+    model = build_model(vehicles)
+    axles = model.axle_positions
+    span = float(np.ptp(axles))
+    width = min(0.25 * speed / span, 1.0) if filtering == "geometric" else 1.0
+    f, w = quadrature_nodes(limits[0], limits[1], width, level)
+    om = 2 * np.pi * f
+    weight = 2.0 * w * om**4 * paper_track().psd_angular_frequency(om, speed)
+    u = axle_inputs(om, speed, axles, filtering)
+    z = (model.stiffness[:, None] - om[None, :, None, None] ** 2 * model.mass[:, None]
+         + 1j * om[None, :, None, None] * model.damping[:, None])
+    r = (model.input_stiffness[:, None]
+         + 1j * om[None, :, None, None] * model.input_damping[:, None]) @ u[None, :, :, None]
+    h = np.einsum("on,dfn->dfo", rows, np.linalg.solve(z, r)[..., 0])
+    return np.einsum("dfo,f->do", h.real**2 + h.imag**2, weight)
+
+
+def _reference_optimum(vehicle, speed, target, band, filtering="geometric", n_grid=20,
+                       xtol=1e-5, rtol=1e-6):
+    """optimal_damping written out one design at a time: the quadrature level of the least
+    damped grid design (the RMS changing by less than rtol from the level below), the grid
+    minimum refined by scipy's bounded Brent, every design solved on its own
+    (:func:`_dense_mean_square`)."""
+    import scipy.optimize
+
+    from railride.model import build_model
+    from railride.response import output_rows
+    from railride.track import paper_track
+
+    t = parse_target(target, vehicle)
+    limits = band.limits(speed, paper_track())
+    grid = np.linspace(1.0 / n_grid, 1.0, n_grid)
+
+    def design(z):
+        return vehicle.with_damping_ratios(**{t.varies: float(z)})
+
+    rows = output_rows(build_model(vehicle), vehicle, [] if t.kind == "primary" else [t.x],
+                       bogie_pitch=t.kind == "primary")
+
+    def curve(zs, level):
+        return np.sqrt(_dense_mean_square([design(z) for z in zs], rows, speed, limits,
+                                          filtering, level)[:, 0])
+
+    level, prev = 0, curve(grid[:1], 0)[0]
+    while True:
+        level += 1
+        cur = curve(grid[:1], level)[0]
+        if abs(cur - prev) <= rtol * cur:
+            break
+        prev = cur
+    values = curve(grid, level)
+    i = int(np.argmin(values))
+    a = grid[i - 1] if i > 0 else 0.0
+    b = grid[i + 1] if i < grid.size - 1 else 1.0
+    res = scipy.optimize.minimize_scalar(lambda z: float(curve([z], level)[0]),
+                                         bounds=(max(a, 1e-12), b), method="bounded",
+                                         options={"xatol": xtol})
+    return float(res.x) if res.fun <= values[i] else float(grid[i])
+
+
+@pytest.mark.parametrize(("target", "kmh", "filtering", "held"), [
+    pytest.param("primary", 180, "geometric", 0.10, id="primary-180"),
+    pytest.param("centre", 240, "none", 0.245, id="centre-no-filtering-240"),
+    pytest.param("above-bogie", 120, "geometric", 0.365, id="above-bogie-filtering-120"),
+])
+def test_optimum_equals_the_one_design_at_a_time_search(target, kmh, filtering, held):
+    base = paper_vehicle()
+    varies = parse_target(target, base).varies
+    v = base.with_damping_ratios(**({"secondary": held} if varies == "primary"
+                                    else {"primary": held}))
+    opt = optimal_damping(v, KMH[kmh], target, band=PAPER_BAND, filtering=filtering,
+                          band_sensitivity=False)
+    ref = _reference_optimum(v, KMH[kmh], target, PAPER_BAND, filtering)
+    assert opt.damping_ratio == pytest.approx(ref, abs=SAME_OPTIMUM)
+
+
+def _vehicles():
+    import dataclasses
+    from pathlib import Path
+
+    from railride import load_vehicle
+
+    examples = Path(__file__).resolve().parents[1] / "examples"
+    return {
+        "paper": paper_vehicle(),
+        "flexible": load_vehicle(examples / "flexible_vehicle.toml"),
+        "maxwell": dataclasses.replace(paper_vehicle(), primary_series_stiffness=2.0e6,
+                                       secondary_series_stiffness=5.0e5),
+    }
+
+
+@pytest.mark.parametrize("name", ["paper", "flexible", "maxwell"])
+@pytest.mark.parametrize(("varies", "filtering"), [("primary", "geometric"),
+                                                   ("secondary", "geometric"),
+                                                   ("secondary", "none")])
+def test_line_quadrature_equals_one_dense_solve_per_design(name, varies, filtering):
+    from railride.model import build_model
+    from railride.optimize import _LineQuadrature
+    from railride.response import output_rows
+    from railride.track import paper_track
+
+    v = _vehicles()[name]
+    speed, track = KMH[180], paper_track()
+    bands = [PAPER_BAND.limits(speed, track), (0.4, 30.0)]
+    rows = output_rows(build_model(v), v, [0.0, v.a2], bogie_pitch=True)
+    quad = _LineQuadrature(v, varies, rows, speed, bands, track, filtering, None, 0.02)
+    zs = np.array([0.02, 0.05, 0.13, 0.3, 0.77, 1.5])
+    designs = [v.with_damping_ratios(**{varies: float(z)}) for z in zs]
+    for level in (0, 1):
+        got = quad.mean_square(zs, level)  # (Z, O, band)
+        for k, lim in enumerate(bands):
+            ref = _dense_mean_square(designs, rows, speed, lim, filtering, level)
+            np.testing.assert_allclose(got[:, :, k], ref, rtol=LINE_RTOL, atol=0)
+
+
+def test_line_uses_the_rational_form_for_the_paper_vehicle():
+    # 4 primary dampers and 2 secondary ones: ranks 4 and 2, not the one-by-one solve
+    from railride.optimize import _affine_damping
+
+    v = paper_vehicle()
+    assert _affine_damping(v, "primary", 0.05)[1].shape[1] == 4
+    assert _affine_damping(v, "secondary", 0.05)[1].shape[1] == 2
+
+
+def _test_functions():
+    return {
+        "quadratic": (lambda x: (x - 0.3) ** 2, (0.0, 1.0)),
+        "quartic": (lambda x: (x - 0.123) ** 4 + 0.1 * x, (-1.0, 1.0)),
+        "cosine": (lambda x: -math.cos(3 * x) + 0.05 * x * x, (-0.5, 1.7)),
+        "edge": (lambda x: x, (0.2, 0.9)),  # the minimum on the bound
+        "kink": (lambda x: abs(x - 0.61), (0.0, 1.0)),
+    }
+
+
+@pytest.mark.parametrize("name", list(_test_functions()))
+@pytest.mark.parametrize("xatol", [1e-5, 1e-3])
+def test_bounded_search_visits_the_points_of_scipys(name, xatol):
+    import scipy.optimize
+
+    from railride.optimize import _minimize_bounded
+
+    fn, bounds = _test_functions()[name]
+    seen_ours, seen_scipy = [], []
+    x, fx = _minimize_bounded(lambda z: seen_ours.append(z) or fn(z), bounds, xatol)
+    res = scipy.optimize.minimize_scalar(lambda z: seen_scipy.append(float(z)) or fn(z),
+                                         bounds=bounds, method="bounded",
+                                         options={"xatol": xatol})
+    assert seen_ours == seen_scipy  # the same points, in the same order, exactly
+    assert (x, fx) == (float(res.x), float(res.fun))
+
+
+def test_searches_run_in_step_give_each_ones_result():
+    from railride.optimize import _bounded_search, _minimize_bounded, _run_searches
+
+    fns = list(_test_functions().values())
+    batches = []
+
+    def evaluate(indices, xs):
+        batches.append(len(indices))
+        return [fns[i][0](x) for i, x in zip(indices, xs, strict=True)]
+
+    together = _run_searches([_bounded_search(b[0], b[1], 1e-5) for _, b in fns], evaluate)
+    alone = [_minimize_bounded(f, b, 1e-5) for f, b in fns]
+    assert together == alone
+    assert batches[0] == len(fns)  # the first evaluations in one batch

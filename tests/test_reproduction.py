@@ -351,3 +351,215 @@ def test_band_study_shared_optima_equal_optimal_damping(target):
     for label, band in bands.items():
         one = optimal_damping(v, 180 / 3.6, target, band=band, band_sensitivity=False)
         assert shared[label] == pytest.approx(one.damping_ratio, abs=1e-9)
+
+
+# -- the shared machinery against the definitions ---------------------------------------
+
+#: Shared transfer functions (rational in the damping ratio, batched over speeds) against
+#: one dense solve per design and node: rounding, relative.
+SHARED_RTOL = 1e-11
+
+
+def _dense_mean_squares(vehicles, x, speed, band, filtering="geometric", level=1,
+                        bogie_pitch=False, weighting=None):
+    """Mean squares ``(designs, outputs)`` from the definitions: the Gauss-Legendre nodes
+    of railride.spectra.quadrature_nodes (panels of 4 % of the frequency, at most a quarter
+    of the geometric filter's shortest period), weights ``2 w omega^4 G |W|^2`` and one
+    pivoted dense solve (LAPACK) per design and node."""
+    from railride.model import build_model
+    from railride.response import axle_inputs, output_rows
+    from railride.spectra import quadrature_nodes
+    from railride.track import paper_track
+
+    model = build_model(vehicles)
+    track = paper_track()
+    rows = output_rows(model, vehicles[0], x, bogie_pitch)
+    lo, hi = band.limits(speed, track)
+    span = float(np.ptp(model.axle_positions))
+    width = min(0.25 * speed / span, 1.0) if filtering == "geometric" else 1.0
+    f, w = quadrature_nodes(lo, hi, width, level)
+    om = 2 * np.pi * f
+    weight = 2.0 * w * om**4 * track.psd_angular_frequency(om, speed)
+    if weighting is not None:
+        weight = weight * np.abs(weighting(f)) ** 2
+    u = axle_inputs(om, speed, model.axle_positions, filtering)
+    z = (model.stiffness[:, None] - om[None, :, None, None] ** 2 * model.mass[:, None]
+         + 1j * om[None, :, None, None] * model.damping[:, None])
+    r = (model.input_stiffness[:, None]
+         + 1j * om[None, :, None, None] * model.input_damping[:, None]) @ u[None, :, :, None]
+    h = np.einsum("on,dfn->dfo", rows, np.linalg.solve(z, r)[..., 0])
+    return np.einsum("dfo,f->do", h.real**2 + h.imag**2, weight)
+
+
+def _dense_rms(vehicles, x, speed, band, rtol=1e-6, **kw):
+    """The RMS on the first level from 1 up at which every value changes by less than
+    ``rtol`` from the level below (railride.rms's test)."""
+    level, prev = 0, np.sqrt(_dense_mean_squares(vehicles, x, speed, band, level=0, **kw))
+    while True:
+        level += 1
+        cur = np.sqrt(_dense_mean_squares(vehicles, x, speed, band, level=level, **kw))
+        if np.all(np.abs(cur - prev) <= rtol * cur):
+            return cur
+        prev = cur
+
+
+@pytest.mark.parametrize("kmh", [120, 240])
+def test_figure_curves_equal_dense_solves(reproduction, kmh):
+    from railride.reproduction import PAPER_BAND, PUBLISHED
+    from railride.vehicle import paper_vehicle
+
+    c = reproduction.curves
+    v = paper_vehicle()
+    speed = kmh / 3.6
+    fig5 = _dense_rms([v.with_damping_ratios(primary=float(z)) for z in c["fig5_zeta"]], [],
+                      speed, PAPER_BAND, bogie_pitch=True)
+    np.testing.assert_allclose(c[f"fig5_{kmh}"], fig5[:, 0], rtol=SHARED_RTOL, atol=0)
+    base = v.with_damping_ratios(primary=PUBLISHED["primary"][kmh])
+    designs = [base.with_damping_ratios(secondary=float(z)) for z in c["fig67_zeta"]]
+    for filt in ("geometric", "none"):
+        ref = _dense_rms(designs, [0.0, v.a2], speed, PAPER_BAND, filtering=filt)
+        np.testing.assert_allclose(c[f"fig67_{filt}_{kmh}"], ref, rtol=SHARED_RTOL, atol=0)
+
+
+def test_figure8_and_comfort_map_equal_dense_solves():
+    from railride.comfort import en12299, sperling, weighting
+    from railride.reproduction import COMFORT_SPEEDS_KMH, PAPER_BAND, _reproduce
+    from railride.vehicle import paper_vehicle
+
+    rep, cmap = _reproduce(PAPER_BAND, n_curve=5, comfort=True)
+    c = rep.curves
+    fig8 = paper_vehicle().with_damping_ratios(primary=0.245, secondary=0.180)
+    xs = c["fig8_x_m"]
+    for i in (0, 10, 40):  # 40, 90 and 240 km/h
+        ref = _dense_rms([fig8], xs, c["fig8_speed_kmh"][i] / 3.6, PAPER_BAND)
+        np.testing.assert_allclose(c["fig8_rms"][i], ref[0], rtol=SHARED_RTOL, atol=0)
+    np.testing.assert_array_equal(cmap.speed_kmh, COMFORT_SPEEDS_KMH)
+    np.testing.assert_array_equal(cmap.x, xs)
+    assert (cmap.zeta_primary, cmap.zeta_secondary) == pytest.approx((0.245, 0.180),
+                                                                      rel=1e-12)
+    for i in (0, 5, 20):  # 40, 90 and 240 km/h
+        speed = COMFORT_SPEEDS_KMH[i] / 3.6
+        a_wb = _dense_rms([fig8], xs, speed, PAPER_BAND, weighting=weighting("Wb"))[0]
+        a_sp = _dense_rms([fig8], xs, speed, PAPER_BAND,
+                          weighting=weighting("sperling-vertical"))[0]
+        n = [en12299.comfort_index_simplified(float(a)) for a in a_wb]
+        wz = [sperling.ride_index(float(a)) for a in a_sp]
+        np.testing.assert_allclose(cmap.comfort_index_n[i], n, rtol=SHARED_RTOL, atol=0)
+        np.testing.assert_allclose(cmap.sperling_wz[i], wz, rtol=SHARED_RTOL, atol=0)
+
+
+def test_natural_frequencies_equal_railride_modes(reproduction):
+    from railride.model import build_model, modes
+    from railride.vehicle import paper_vehicle
+
+    m = modes(build_model(paper_vehicle()))
+    np.testing.assert_allclose(reproduction.natural_frequencies_hz, m.natural_frequencies_hz,
+                               rtol=1e-12, atol=0)
+    label = dict(zip(m.labels, m.natural_frequencies_hz, strict=True))
+    assert row(reproduction, "bounce_hz").computed == pytest.approx(
+        label["carbody.bounce"], rel=1e-12)
+    assert row(reproduction, "pitch_hz").computed == pytest.approx(
+        label["carbody.pitch"], rel=1e-12)
+
+
+def test_filter_minima_are_the_zeros_of_the_cosines(reproduction):
+    # cos(2 pi f a / V) = 0 at f = (2k + 1) V / (4 a): the paper's V / 4a rule, to 1e-11 Hz
+    from railride.vehicle import paper_vehicle
+
+    v = paper_vehicle()
+    speed = 120 / 3.6
+    for a, first, spacing in ((v.a1, "wheelbase_first_minimum_hz", "wheelbase_minimum_spacing_hz"),
+                              (v.a2, "bogie_spacing_first_minimum_hz",
+                               "bogie_spacing_minimum_spacing_hz")):
+        assert row(reproduction, first).computed == pytest.approx(speed / (4 * a), abs=1e-11)
+        assert row(reproduction, spacing).computed == pytest.approx(speed / (2 * a), abs=1e-11)
+
+
+# -- the paper command's figure processes ------------------------------------------------
+
+
+def _figure_job(path, text):
+    """A stand-in figure: writes ``text`` to ``path``."""
+    from pathlib import Path
+
+    Path(path).write_text(text)
+    return Path(path)
+
+
+def _failing_job(path):
+    raise ValueError(f"no figure for {path}")
+
+
+def _pid_job(path):
+    """Writes the id of the process that runs it to ``path``."""
+    import os
+
+    return _figure_job(path, str(os.getpid()))
+
+
+def _dying_job(path, here):
+    """Dies without a word in any process but ``here`` (a process id); draws there."""
+    import os
+
+    if os.getpid() != here:
+        os._exit(3)
+    return _figure_job(path, "drawn here")
+
+
+@pytest.fixture
+def figure_processes(monkeypatch, tmp_path):
+    """railride.cli.core._PaperFigures with stand-in jobs for the paper's figures."""
+    import railride.paper_figures
+    from railride.cli.core import _PaperFigures
+
+    def jobs(rep, out):
+        return [(_figure_job, (out / "a.txt", "independent")),
+                (_figure_job, (out / "b.txt", rep))]
+
+    monkeypatch.setattr(railride.paper_figures, "_jobs", jobs)
+    return _PaperFigures, tmp_path
+
+
+@pytest.mark.parametrize("parallel", [True, False])
+def test_paper_figures_drawn_in_other_processes_or_here(figure_processes, parallel):
+    import os
+
+    cls, out = figure_processes
+    figures = cls(out, parallel)
+    for fn, args in figures._paper_jobs("railride.paper.pending"):
+        if "railride.paper.pending" not in args:
+            figures.submit(fn, args)
+    figures.submit_reproduction("numbers")
+    extra = figures.submit(_pid_job, (out / "c.txt",))
+    done = figures.wait()
+    figures.stop()
+    assert sorted(p.name for p in done.values()) == ["a.txt", "b.txt", "c.txt"]
+    assert (out / "a.txt").read_text() == "independent"
+    assert (out / "b.txt").read_text() == "numbers"
+    drawn_by = int((out / "c.txt").read_text())
+    assert (drawn_by != os.getpid()) == parallel  # in a worker exactly when parallel
+    assert done[extra] == out / "c.txt"
+
+
+def test_paper_figures_error_raised_here(figure_processes):
+    cls, out = figure_processes
+    figures = cls(out, True)
+    figures.submit(_failing_job, (out / "x.png",))
+    with pytest.raises(ValueError, match="no figure for"):
+        figures.wait()
+    figures.stop()
+    assert figures.process is None
+
+
+def test_paper_figures_left_by_a_dead_process_are_drawn_here(figure_processes):
+    import os
+
+    cls, out = figure_processes
+    figures = cls(out, True)
+    first = figures.submit(_dying_job, (out / "x.txt", os.getpid()))
+    second = figures.submit(_dying_job, (out / "y.txt", os.getpid()))  # both processes die
+    done = figures.wait()
+    figures.stop()
+    assert figures.process is None
+    assert done == {first: out / "x.txt", second: out / "y.txt"}
+    assert (out / "x.txt").read_text() == (out / "y.txt").read_text() == "drawn here"

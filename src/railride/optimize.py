@@ -23,30 +23,28 @@ __all__ = [
 ]
 
 import dataclasses
+import functools
 import math
 import warnings
+from collections.abc import Callable, Generator, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from .errors import (
     ConvergenceWarning,
     InputError,
+    NonFiniteResultError,
     TrackValidityWarning,
     WorkLimitError,
     check_speed,
+    check_work,
 )
-from .model import _ResultMixin, build_model
-from .response import check_filtering, output_rows
-from .spectra import (
-    DEFAULT_BAND,
-    MAX_FREQUENCY_HZ,
-    Band,
-    converged_mean_square,
-    mean_square,
-)
+from .model import LinearModel, _ResultMixin, build_model
+from .response import axle_inputs, check_filtering, output_rows
+from .spectra import DEFAULT_BAND, MAX_FREQUENCY_HZ, Band, node_count, quadrature_nodes
 from .track import TrackSpectrum, paper_track
 from .vehicle import Vehicle
 
@@ -306,8 +304,15 @@ def _optimum(
     rtol: float,
     criterion: str,
     crit: tuple[Any, Any, str],
+    source: tuple[_LineQuadrature, int] | None = None,
+    level: int | None = None,
 ) -> OptimumResult:
-    """:func:`optimal_damping` over fixed band limits [Hz], without the band study."""
+    """:func:`optimal_damping` over fixed band limits [Hz], without the band study.
+
+    ``source`` is the :class:`_LineQuadrature` of the line searched and the column of its
+    rows that is the target's (built here when ``None``); ``level`` the quadrature level
+    (found here from the least damped grid design when ``None``).
+    """
     speed = check_speed(speed)
     if isinstance(target, str):
         target = parse_target(target, vehicle)
@@ -321,42 +326,30 @@ def _optimum(
         )
     start = lo if lo > 0 else hi / n_grid
     grid = np.linspace(start, hi, n_grid)
-
-    def design(z: float) -> Vehicle:
-        if target.varies == "primary":
-            return vehicle.with_damping_ratios(primary=z)
-        return vehicle.with_damping_ratios(secondary=z)
-
-    probe = build_model(design(grid[0]))
-    if target.kind == "primary":
-        rows = output_rows(probe, vehicle, [], bogie_pitch=True)
-    else:
-        rows = output_rows(probe, vehicle, [target.x], bogie_pitch=False)
-    # the least damped design needs the finest quadrature; its level serves all
-    _, _, level, _, _ = converged_mean_square(  # not converged: a warning has said so
-        probe, rows, speed, limits, track, mode, rtol, weighting=weighting
-    )
+    if source is None:
+        probe = build_model(_design(vehicle, target.varies, float(grid[0])))
+        if target.kind == "primary":
+            rows = output_rows(probe, vehicle, [], bogie_pitch=True)
+        else:
+            rows = output_rows(probe, vehicle, [target.x], bogie_pitch=False)
+        source = (_LineQuadrature(vehicle, target.varies, rows, speed, [limits], track, mode,
+                                  weighting, float(grid[0])), 0)
+    quad, column = source
+    if level is None:
+        # the least damped design needs the finest quadrature; its level serves all
+        _, level = quad.converged(grid[:1], rtol, columns=[column])  # or a warning
+    at_level = level
 
     def curve(zs: NDArray[np.float64]) -> NDArray[np.float64]:
-        ms, _ = mean_square(
-            build_model([design(float(z)) for z in zs]), rows, speed, limits, track, mode, level,
-            weighting=weighting,
-        )
-        return np.array([transform(float(a)) for a in np.sqrt(ms[:, 0])])
+        ms = quad.mean_square(zs, at_level)[:, column, 0]
+        return np.array([transform(float(a)) for a in np.sqrt(ms)])
 
     values = curve(grid)
     i = int(np.argmin(values))
     a = grid[i - 1] if i > 0 else lo
     b = grid[i + 1] if i < grid.size - 1 else hi
-    import scipy.optimize
-
-    res = scipy.optimize.minimize_scalar(
-        lambda z: float(curve(np.array([z]))[0]),
-        bounds=(max(a, 1e-12), b),
-        method="bounded",
-        options={"xatol": xtol},
-    )
-    z_opt, v_opt = float(res.x), float(res.fun)
+    z_opt, v_opt = _minimize_bounded(lambda z: float(curve(np.array([z]))[0]),
+                                     (max(float(a), 1e-12), float(b)), xtol)
     if values[i] < v_opt:
         z_opt, v_opt = float(grid[i]), float(values[i])
     at_bound = (i == grid.size - 1 and abs(z_opt - hi) < 10 * xtol) or (
@@ -381,3 +374,504 @@ def _optimum(
         filtering=mode,
         criterion=criterion,
     )
+
+
+# -- the bounded search ----------------------------------------------------------------
+
+_SQRT_EPS = math.sqrt(2.2e-16)
+_GOLDEN = 0.5 * (3.0 - math.sqrt(5.0))
+
+
+def _bounded_search(a: float, b: float, xatol: float, maxiter: int = 500
+                    ) -> Generator[float, float, tuple[float, float]]:
+    """Brent's bounded minimisation (golden section and parabolic steps) on ``[a, b]``
+    as a generator: it yields each abscissa, is sent the function's value there, and
+    returns ``(x, f(x))`` of the best point.
+
+    The steps, tests and tolerances (``sqrt(2.2e-16) |x| + xatol / 3``) are those of
+    ``scipy.optimize.minimize_scalar(method="bounded")`` (``fminbound``), so that both
+    visit the same points; written as a generator so that many searches can share their
+    function evaluations (:func:`_run_searches`).
+    """
+    fulc = a + _GOLDEN * (b - a)
+    nfc, xf = fulc, fulc
+    rat = e = 0.0
+    x = xf
+    fx = yield x
+    num = 1
+    ffulc = fnfc = fx
+    xm = 0.5 * (a + b)
+    tol1 = _SQRT_EPS * abs(xf) + xatol / 3.0
+    tol2 = 2.0 * tol1
+    while abs(xf - xm) > (tol2 - 0.5 * (b - a)):
+        golden = True
+        if abs(e) > tol1:  # a parabolic fit
+            golden = False
+            r = (xf - nfc) * (fx - ffulc)
+            q = (xf - fulc) * (fx - fnfc)
+            p = (xf - fulc) * q - (xf - nfc) * r
+            q = 2.0 * (q - r)
+            if q > 0.0:
+                p = -p
+            q = abs(q)
+            r = e
+            e = rat
+            if abs(p) < abs(0.5 * q * r) and p > q * (a - xf) and p < q * (b - xf):
+                rat = (p + 0.0) / q
+                x = xf + rat
+                if (x - a) < tol2 or (b - x) < tol2:
+                    si = _sign(xm - xf) + ((xm - xf) == 0)
+                    rat = tol1 * si
+            else:
+                golden = True
+        if golden:  # a golden-section step
+            e = a - xf if xf >= xm else b - xf
+            rat = _GOLDEN * e
+        si = _sign(rat) + (rat == 0)
+        x = xf + si * max(abs(rat), tol1)
+        fu = yield x
+        num += 1
+        if fu <= fx:
+            if x >= xf:
+                a = xf
+            else:
+                b = xf
+            fulc, ffulc = nfc, fnfc
+            nfc, fnfc = xf, fx
+            xf, fx = x, fu
+        else:
+            if x < xf:
+                a = x
+            else:
+                b = x
+            if (fu <= fnfc) or (nfc == xf):
+                fulc, ffulc = nfc, fnfc
+                nfc, fnfc = x, fu
+            elif (fu <= ffulc) or (fulc == xf) or (fulc == nfc):
+                fulc, ffulc = x, fu
+        xm = 0.5 * (a + b)
+        tol1 = _SQRT_EPS * abs(xf) + xatol / 3.0
+        tol2 = 2.0 * tol1
+        if num >= maxiter:
+            break
+    return xf, fx
+
+
+def _sign(v: float) -> float:
+    return (v > 0) - (v < 0) if v == v else v
+
+
+def _minimize_bounded(func: Callable[[float], float], bounds: tuple[float, float],
+                      xatol: float) -> tuple[float, float]:
+    """``(x, f(x))`` of :func:`_bounded_search` of ``func`` on ``bounds``."""
+    (x, fx), = _run_searches([_bounded_search(bounds[0], bounds[1], xatol)],
+                             lambda _, xs: [func(xs[0])])
+    return x, fx
+
+
+def _run_searches(searches: list[Generator[float, float, tuple[float, float]]],
+                  evaluate: Callable[[list[int], list[float]], Sequence[float]]
+                  ) -> list[tuple[float, float]]:
+    """Run several :func:`_bounded_search` generators in step: ``evaluate(indices, xs)``
+    is given the unfinished searches (their indices into ``searches``, ascending) and the
+    abscissae they ask for, and returns the values there; returns each search's
+    ``(x, f(x))``."""
+    out: list[tuple[float, float] | None] = [None] * len(searches)
+    pending = {i: next(s) for i, s in enumerate(searches)}
+    while pending:
+        keys = list(pending)
+        values = evaluate(keys, [pending[i] for i in keys])
+        pending = {}
+        for i, fv in zip(keys, values, strict=True):
+            try:
+                pending[i] = searches[i].send(float(fv))
+            except StopIteration as stop:
+                out[i] = stop.value
+    return [r for r in out if r is not None]
+
+
+# -- many damping ratios at once ---------------------------------------------------------
+#
+# Along one damping ratio ``z`` (primary or secondary) of a linear vehicle, the damping
+# matrices are affine, ``C(z) = C(z0) + (z - z0) dC`` and ``C_u(z) = C_u(z0) + (z - z0)
+# dC_u``, and ``[dC | dC_u] = U G`` has the low rank ``p`` of the dampers varied (4 primary
+# dampers, 2 secondary ones). With ``Z0`` the dynamic stiffness at ``z0``, ``X = Z0^-1 r0``
+# (``r0`` the track forcing at ``z0``), ``Y = Z0^-1 U``, ``K = i omega G_c Y`` and
+# ``v = i omega (G_c X - G_u u)`` (``p x p`` and ``p`` at each node), Woodbury's identity
+# gives the outputs ``h = R q`` of every design on the line as
+#
+#     h(z) = R X - d R Y (I + d K)^-1 v,   d = z - z0,
+#
+# and ``(I + d K)^-1 = sum_j d^j B_j / sum_j e_j d^j`` (Faddeev-LeVerrier: ``B_0 = I``,
+# ``e_j = tr(K B_{j-1}) / j``, ``B_j = e_j I - K B_{j-1}``), so ``h`` is a ratio of two
+# polynomials of degree ``p`` in ``d`` at each node: one elimination of ``Z0`` per node,
+# then a few products per design and node.
+
+#: Largest rank of the damping change handled by the rational form; above it (or where
+#: the damping is not affine in the ratio) every design is solved on its own.
+_MAX_LINE_RANK = 6
+
+
+def _design(vehicle: Vehicle, varies: str, z: float) -> Vehicle:
+    """``vehicle`` with its ``varies`` (``"primary"`` or ``"secondary"``) damping ratio
+    set to ``z`` [-]."""
+    if varies == "primary":
+        return vehicle.with_damping_ratios(primary=z)
+    return vehicle.with_damping_ratios(secondary=z)
+
+
+@dataclass(frozen=True)
+class _Line:
+    """The outputs of the designs on one damping-ratio line at fixed nodes and inputs.
+
+    ``h(z) = h0 - d (sum_j d^j num[j]) / (sum_j d^j den[j])``, ``d = z - z0``, each held
+    as real and imaginary parts: ``h0`` ``(O, N)``, ``num`` ``(p, O, N)``, ``den``
+    ``(p + 1, N)``. Where the rational form does not apply (``num`` is ``None``) the
+    designs are solved one by one on ``omega`` with ``u``.
+    """
+
+    vehicle: Vehicle
+    varies: str
+    rows: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    u: NDArray[np.complex128]
+    z0: float
+    h0: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+    num: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+    den: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+
+    def power(self, zs: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``|h|^2`` of the designs at ``zs`` [-], ``(O, len(zs), N)`` [(m/m)^2]."""
+        zs = np.asarray(zs, dtype=float)
+        if self.num is None or self.h0 is None or self.den is None:
+            from .response import transfer_inputs
+
+            model = build_model([_design(self.vehicle, self.varies, float(z)) for z in zs])
+            h = transfer_inputs(model, self.rows, self.omega, self.u)  # (Z, N, O)
+            return np.ascontiguousarray((h.real**2 + h.imag**2).transpose(2, 0, 1))
+        d = (zs - self.z0)[:, None]  # (Z, 1)
+        (h0r, h0i), (nr, ni), (er, ei) = self.h0, self.num, self.den
+        # the denominator and d / den, (Z, N)
+        ar = er[-1] * d + er[-2]
+        ai = ei[-1] * d + ei[-2]
+        for j in range(er.shape[0] - 3, -1, -1):
+            ar *= d
+            ar += er[j]
+            ai *= d
+            ai += ei[j]
+        mag = ar * ar
+        mag += ai * ai
+        np.divide(d, mag, out=mag)
+        rr = np.multiply(ar, mag, out=ar)
+        ri = np.multiply(ai, mag, out=ai)
+        np.negative(ri, out=ri)
+        # the numerator, (O, Z, N)
+        dd = d[None]
+        if nr.shape[0] == 1:
+            br = np.broadcast_to(nr[0][:, None, :], (nr.shape[1], d.shape[0], nr.shape[2]))
+            bi = np.broadcast_to(ni[0][:, None, :], br.shape)
+        else:
+            br = nr[-1][:, None, :] * dd + nr[-2][:, None, :]
+            bi = ni[-1][:, None, :] * dd + ni[-2][:, None, :]
+            for j in range(nr.shape[0] - 3, -1, -1):
+                br *= dd
+                br += nr[j][:, None, :]
+                bi *= dd
+                bi += ni[j][:, None, :]
+        # h = h0 - (rr + i ri) (br + i bi), |h|^2
+        hr = h0r[:, None, :] - rr * br
+        hr += ri * bi
+        hi = h0i[:, None, :] - rr * bi
+        hi -= ri * br
+        hr *= hr
+        hi *= hi
+        hr += hi
+        return hr
+
+
+@functools.lru_cache(maxsize=16)
+def _affine_damping(vehicle: Vehicle, varies: str, z0: float
+                    ) -> tuple[LinearModel, NDArray[np.float64], NDArray[np.float64],
+                               NDArray[np.float64]] | None:
+    """``(model at z0, U, G_c, G_u)`` with ``C(z) - C(z0) = (z - z0) U G_c`` and
+    ``C_u(z) - C_u(z0) = (z - z0) U G_u`` (``U`` orthonormal, ``n x p``), where the
+    damping is affine in the ratio and nothing else changes with it (checked on a third
+    design) and the rank ``p`` is at most :data:`_MAX_LINE_RANK`; else ``None``."""
+    m0, m1, mr = (build_model(_design(vehicle, varies, z)) for z in (0.0, 1.0, z0))
+    dc, dcu = m1.damping - m0.damping, m1.input_damping - m0.input_damping
+    scale = max(float(np.max(np.abs(mr.damping))), float(np.max(np.abs(mr.input_damping))),
+                1e-300)
+    same = all(np.array_equal(a, b) for a, b in (
+        (m0.stiffness, mr.stiffness), (m0.mass, mr.mass),
+        (m0.input_stiffness, mr.input_stiffness), (m1.stiffness, mr.stiffness),
+        (m1.mass, mr.mass), (m1.input_stiffness, mr.input_stiffness)))
+    affine = (np.allclose(mr.damping, m0.damping + z0 * dc, rtol=0, atol=1e-13 * scale)
+              and np.allclose(mr.input_damping, m0.input_damping + z0 * dcu, rtol=0,
+                              atol=1e-13 * scale))
+    if not (same and affine):
+        return None
+    basis, sv, _ = np.linalg.svd(np.hstack([dc, dcu]))
+    p = int(np.sum(sv > 1e-12 * max(float(sv[0]) if sv.size else 0.0, 1e-300)))
+    if p == 0 or p > _MAX_LINE_RANK:
+        return None
+    um = basis[:, :p].copy()
+    um[np.abs(um) < 1e-14] = 0.0  # rounding of the decomposition: keeps the sparsity
+    gc, gu = um.T @ dc, um.T @ dcu
+    for g in (gc, gu):
+        g[np.abs(g) < 1e-14 * scale] = 0.0
+    for a in (um, gc, gu, mr.mass, mr.damping, mr.stiffness, mr.input_damping, mr.input_stiffness):
+        a.flags.writeable = False
+    return mr, um, gc, gu
+
+
+def _times(a: NDArray[np.float64], b: NDArray[Any]) -> NDArray[Any]:
+    """``a @ b`` over the first axis of ``b`` for a small real ``a``, as sums over the
+    non-zero entries of ``a`` (a product of a few rows by long arrays gains nothing from
+    a multi-threaded BLAS, and loses much on a loaded machine)."""
+    out = np.zeros((a.shape[0], *b.shape[1:]), dtype=np.result_type(a, b))
+    for i in range(a.shape[0]):
+        for j in np.nonzero(a[i])[0]:
+            out[i] += a[i, j] * b[j]
+    return out
+
+
+def _line(vehicle: Vehicle, varies: str, rows: NDArray[np.float64],
+          omega: NDArray[np.float64], u: NDArray[np.complex128], z0: float) -> _Line:
+    """The :class:`_Line` of ``vehicle`` along ``varies`` about ``z0`` on the nodes
+    ``omega`` [rad/s] with axle inputs ``u`` ``(N, A)``."""
+    from .linalg import solve_pattern
+
+    found = _affine_damping(vehicle, varies, float(z0))
+    if found is None:
+        return _Line(vehicle, varies, rows, omega, u, z0)
+    mr, um, gc, gu = found
+    n, p, n_f = um.shape[0], um.shape[1], omega.size
+    w2 = omega**2
+    z = {}
+    for i, j in zip(*np.nonzero((mr.stiffness != 0) | (mr.mass != 0) | (mr.damping != 0)),
+                    strict=True):
+        e = np.empty(n_f, dtype=complex)
+        e.real = mr.stiffness[i, j] - w2 * mr.mass[i, j]
+        e.imag = omega * mr.damping[i, j]
+        z[(int(i), int(j))] = e
+    # right-hand sides: the forcing of the inputs u at z0, then the columns of U
+    ut = np.ascontiguousarray(u.T)  # (A, N)
+    r0 = _times(mr.input_stiffness, ut) + _times(mr.input_damping, (1j * omega) * ut)
+    rhs = []
+    for i in range(n):
+        r = np.empty((1 + p, n_f), dtype=complex)
+        r[0] = r0[i]
+        r[1:] = um[i, :, None]
+        rhs.append(r)
+    sol, suspect = solve_pattern(dict(z), list(rhs), n)
+    q = np.stack(sol)  # (n, 1 + p, N)
+    if np.any(suspect):  # small pivots: those nodes again with partial pivoting
+        idx = np.nonzero(suspect)[0]
+        dense = np.zeros((idx.size, n, n), dtype=complex)
+        for (i, j), e in z.items():
+            dense[:, i, j] = e[idx]
+        b = np.stack([r[:, idx] for r in rhs], axis=-1)  # (1 + p, S, n)
+        q[:, :, idx] = np.linalg.solve(dense[None], b[..., None])[..., 0].transpose(2, 0, 1)
+    x, y = q[:, 0], q[:, 1:]  # (n, N), (n, p, N)
+    iw = 1j * omega
+    h0 = _times(rows, x)  # (O, N)
+    ry = _times(rows, y)  # (O, p, N)
+    k = _times(gc, y) * iw  # K = i omega G_c Y, (p, p, N)
+    v = (_times(gc, x) - _times(gu, ut)) * iw  # (p, N)
+    # Faddeev-LeVerrier: B_0 = I, e_j = tr(K B_{j-1}) / j, B_j = e_j I - K B_{j-1}
+    diag = np.arange(p)
+    den = [np.ones(n_f, dtype=complex)]
+    num = [(ry * v).sum(axis=1)]  # R Y B_0 v
+    b = np.zeros((p, p, n_f), dtype=complex)
+    b[diag, diag] = 1.0
+    for j in range(1, p + 1):
+        kb = (k[:, :, None, :] * b[None]).sum(axis=1)
+        e = kb[diag, diag].sum(axis=0) / j
+        den.append(e)
+        if j < p:
+            b = -kb
+            b[diag, diag] += e
+            num.append((ry * (b * v[None]).sum(axis=1)[None]).sum(axis=1))
+    nm, dn = np.stack(num), np.stack(den)
+    return _Line(vehicle, varies, rows, omega, u, z0,
+                 (np.ascontiguousarray(h0.real), np.ascontiguousarray(h0.imag)),
+                 (np.ascontiguousarray(nm.real), np.ascontiguousarray(nm.imag)),
+                 (np.ascontiguousarray(dn.real), np.ascontiguousarray(dn.imag)))
+
+
+class _LineQuadrature:
+    """Mean squares of the designs on one damping-ratio line, for many ratios at once.
+
+    The quadrature of :func:`railride.spectra.mean_square` (same nodes, weights and
+    levels) over one or more bands at one speed: the nodes of a level are the union of
+    the bands' nodes, each band a column of weights, and the transfer functions come
+    from the :class:`_Line` of that level, so that designs, bands and levels share the
+    work.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Gives the geometry and the damping ratio held fixed.
+    varies : {"primary", "secondary"}
+        The damping ratio along the line.
+    rows : ndarray, shape (O, n)
+        Output rows (:func:`railride.response.output_rows`) [m per coordinate].
+    speed : float
+        [m/s].
+    limits : list of (float, float)
+        The bands [Hz].
+    track : TrackSpectrum
+    mode : str
+        Filtering mode.
+    weighting : callable or None
+        Frequency weighting ``W(f)`` (f in Hz).
+    z0 : float
+        Damping ratio of the design eliminated [-]; the least damped one of interest
+        keeps the rational form accurate to rounding (the others add damping to it).
+    """
+
+    def __init__(self, vehicle: Vehicle, varies: str, rows: NDArray[np.float64],
+                 speed: float, limits: Sequence[tuple[float, float]], track: TrackSpectrum,
+                 mode: str, weighting: Any, z0: float) -> None:
+        self.vehicle, self.varies, self.rows = vehicle, varies, rows
+        self.speed, self.limits, self.track = float(speed), list(limits), track
+        self.mode, self.weighting, self.z0 = mode, weighting, float(z0)
+        model = build_model(vehicle)
+        self.axles, self.n_dof = model.axle_positions, len(model.dof_names)
+        self.max_width = _max_width(self.speed, self.axles, mode)
+        self._levels: dict[int, tuple[_Line, NDArray[np.float64]]] = {}
+
+    def _level(self, level: int) -> tuple[_Line, NDArray[np.float64]]:
+        """The line and the weights ``(N, n_band)`` of ``level``."""
+        if level not in self._levels:
+            self.check_work(level)
+            nodes = [quadrature_nodes(lo, hi, self.max_width, level) for lo, hi in self.limits]
+            if len(nodes) == 1:
+                f = nodes[0][0]
+                where = [np.arange(f.size)]
+            else:
+                f, inverse = np.unique(np.concatenate([fk for fk, _ in nodes]),
+                                       return_inverse=True)
+                cuts = np.cumsum([0] + [fk.size for fk, _ in nodes])
+                where = [inverse[cuts[k] : cuts[k + 1]] for k in range(len(nodes))]
+            omega = 2 * np.pi * f
+            weights = np.zeros((f.size, len(nodes)))
+            for k, ((fk, wk), idx) in enumerate(zip(nodes, where, strict=True)):
+                om = 2 * np.pi * fk
+                wt = 2.0 * wk * om**4 * self.track.psd_angular_frequency(om, self.speed)
+                if self.weighting is not None:
+                    wt = wt * np.abs(np.asarray(self.weighting(fk))) ** 2
+                weights[idx, k] = wt
+            u = axle_inputs(omega, self.speed, self.axles, self.mode)
+            self._levels[level] = (_line(self.vehicle, self.varies, self.rows, omega, u,
+                                         self.z0), weights)
+        return self._levels[level]
+
+    def mean_square(self, zs: ArrayLike, level: int) -> NDArray[np.float64]:
+        """Mean squares ``(len(zs), O, n_band)`` [(m/s^2)^2] of the designs with the
+        varied damping ratio at ``zs`` [-], on quadrature ``level``."""
+        line, weights = self._level(level)
+        z = np.atleast_1d(np.asarray(zs, dtype=float))
+        n_o = self.rows.shape[0]
+        out = np.empty((z.size, n_o, weights.shape[1]))
+        per = max(1, _CHUNK // max(line.omega.size * n_o, 1))
+        for i0 in range(0, z.size, per):
+            p = line.power(z[i0 : i0 + per])  # (O, Z, N)
+            ms = p.reshape(-1, p.shape[-1]) @ weights  # (O Z, n_band)
+            out[i0 : i0 + per] = ms.reshape(n_o, -1, weights.shape[1]).transpose(1, 0, 2)
+        return out
+
+    def check_work(self, level: int) -> None:
+        """Refuse ``level`` where one design's quadrature there would exceed the work
+        limits (:func:`railride.errors.check_work`, the estimate of one solve per node).
+
+        Raises
+        ------
+        WorkLimitError
+        """
+        n_nodes = sum(node_count(lo, hi, self.max_width, level) for lo, hi in self.limits)
+        check_work(
+            f"the RMS quadrature over the band ({n_nodes:.3g} nodes)",
+            n_bytes=n_nodes * _BYTES_PER_NODE,
+            seconds=n_nodes * self.n_dof * _SECONDS_PER_NODE_DOF,
+            change="narrow the band (--f-max, --lambda-min) or lower the speed",
+        )
+
+    def converged(self, zs: ArrayLike, rtol: float, columns: Sequence[int] | None = None,
+                  band: int = 0, max_level: int = 7) -> tuple[NDArray[np.float64], int]:
+        """Mean squares ``(len(zs), O)`` [(m/s^2)^2] of band ``band`` on the first level
+        from 1 up at which the RMS of every design (and output of ``columns``, default
+        all) changes by less than ``rtol`` from the level below; returns them and the
+        level.
+
+        Where the panels cannot be halved further (``max_level``, or the work limits)
+        before the tolerance is met, a :class:`railride.errors.ConvergenceWarning` gives
+        the band-limited value, and the finest level computed is returned.
+
+        Raises
+        ------
+        NonFiniteResultError
+            Where a value is not finite.
+        WorkLimitError
+            Where level 0 exceeds the work limits.
+        """
+        cols = slice(None) if columns is None else list(columns)
+        prev = self.mean_square(zs, 0)[:, :, band]
+        if not np.all(np.isfinite(prev)):
+            raise NonFiniteResultError(
+                "the RMS integral is not finite: the model or an input is outside the range "
+                "where the arithmetic holds (check the magnitudes of masses, stiffnesses and "
+                "damping)"
+            )
+        level = 0
+        while True:
+            try:
+                cur = self.mean_square(zs, level + 1)[:, :, band]
+            except WorkLimitError:
+                self._warn(prev[:, cols], None, rtol, band, "the work limits")
+                return prev, level
+            level += 1
+            err = np.abs(np.sqrt(cur[:, cols]) - np.sqrt(prev[:, cols]))
+            if (np.all(err <= rtol * np.maximum(np.sqrt(cur[:, cols]), 1e-300))
+                    or np.max(err) <= 1e-300):
+                return cur, level
+            if level >= max_level:
+                self._warn(cur[:, cols], err, rtol, band, f"level {max_level}")
+                return cur, level
+            prev = cur
+
+    def _warn(self, ms: NDArray[np.float64], err: NDArray[np.float64] | None, rtol: float,
+              band: int, stop: str) -> None:
+        lo, hi = self.limits[band]
+        value = float(np.sqrt(np.max(ms)))
+        change = "" if err is None else (
+            f", changing by {float(np.max(err)) / max(value, 1e-300):.2g} (relative) at the "
+            "last halving"
+        )
+        warnings.warn(
+            f"the RMS integral over {lo:g}-{hi:g} Hz did not converge to rtol={rtol:g} "
+            f"(stopped at {stop}); the band-limited value is {value:.6g} m/s^2{change}. A "
+            "resonance with zero or near-zero damping is too sharp for the quadrature, and "
+            "with zero damping the integral diverges: give every damping ratio > 0 (0.01 or "
+            "more)",
+            ConvergenceWarning,
+            stacklevel=3,
+        )
+
+
+def _max_width(speed: float, axles: NDArray[np.float64], mode: str) -> float:
+    """Widest panel of the quadrature at level 0 [Hz]: a quarter of the shortest period
+    of the geometric filter, ``V / (4 L_max)``, at most 1 Hz; 1 Hz without the filter."""
+    span = float(np.ptp(axles)) if axles.size > 1 else 0.0
+    if mode != "geometric" or span <= 0:
+        return 1.0
+    return min(0.25 * speed / span, 1.0)
+
+
+#: Working memory per quadrature node [bytes], and the estimated time per node and degree
+#: of freedom of one design [s], for the work limits.
+_BYTES_PER_NODE = 160
+_SECONDS_PER_NODE_DOF = 1e-6
+#: Values of one (output, design, node) array evaluated at once (a few hundred kB, so
+#: that the temporaries stay in cache).
+_CHUNK = 32_768

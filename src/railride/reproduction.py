@@ -34,13 +34,20 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import scipy.optimize
 from numpy.typing import NDArray
 
 from .model import build_model, modes
-from .optimize import optimal_damping
-from .spectra import PAPER_BAND, Band, rms
-from .track import DumitriuSpectrum
+from .optimize import (
+    _bounded_search,
+    _LineQuadrature,
+    _max_width,
+    _minimize_bounded,
+    _optimum,
+    _run_searches,
+)
+from .response import axle_inputs, output_rows, transfer_inputs
+from .spectra import PAPER_BAND, Band, quadrature_nodes
+from .track import DumitriuSpectrum, TrackSpectrum, paper_track
 from .vehicle import Vehicle, paper_vehicle
 
 #: Speeds of the paper's Figures 4-7 [km/h].
@@ -173,23 +180,51 @@ class Reproduction:
         }
 
 
+def _undamped_modes(model: Any) -> tuple[NDArray[np.float64], tuple[str, ...]]:
+    """The undamped natural frequencies [Hz] and the coordinate dominating each mode, as
+    :func:`railride.model.modes` gives them, from numpy's symmetric eigensolver (after a
+    Cholesky reduction of ``K phi = omega^2 M phi``), which spares the command scipy's
+    import; :func:`railride.model.modes` where a coordinate has no mass."""
+    if np.any(model.massless):
+        m = modes(model)
+        return m.natural_frequencies_hz, m.labels
+    chol_inv = np.linalg.inv(np.linalg.cholesky(model.mass))
+    a = chol_inv @ model.stiffness @ chol_inv.T
+    w2, v = np.linalg.eigh(0.5 * (a + a.T))
+    shapes = chol_inv.T @ v  # mass-normalised
+    energy = shapes**2 * np.diag(model.mass)[:, None]
+    labels = tuple(model.dof_names[int(i)] for i in np.argmax(energy, axis=0))
+    return np.sqrt(np.clip(w2, 0.0, None)) / (2 * np.pi), labels
+
+
 def _filter_minima(vehicle: Vehicle, speed: float) -> dict[str, float]:
     """First minima and spacings of the wheelbase and bogie spacing filters [Hz].
 
-    Found as roots of the factors ``cos(omega a / V)`` of eq. (13) by Brent's method, not
-    from the paper's ``V / 4a`` rule, so that the rule is checked.
+    Found as roots of the factors ``cos(omega a / V)`` of eq. (13) by bisection of a
+    sign change to 1e-13 Hz, not from the paper's ``V / 4a`` rule, so that the rule is
+    checked.
     """
     a1, a2 = vehicle.a1, vehicle.a2
 
     def zeros(a: float, n: int) -> list[float]:
         period = speed / (2 * a)  # spacing of the zeros of cos(2 pi f a / V), for brackets
-        def g(f: float) -> float:
-            return float(np.cos(2 * np.pi * f * a / speed))
 
-        return [
-            scipy.optimize.brentq(g, k * period + 1e-9, (k + 1) * period - 1e-9, xtol=1e-12)
-            for k in range(n)
-        ]
+        def g(f: float) -> float:
+            return math.cos(2 * math.pi * f * a / speed)
+
+        out = []
+        for k in range(n):
+            lo, hi = k * period + 1e-9, (k + 1) * period - 1e-9
+            g_lo = g(lo)
+            while hi - lo > 1e-13:
+                mid = 0.5 * (lo + hi)
+                g_mid = g(mid)
+                if (g_mid > 0) == (g_lo > 0):
+                    lo, g_lo = mid, g_mid
+                else:
+                    hi = mid
+            out.append(0.5 * (lo + hi))
+        return out
 
     w = zeros(a1, 2)
     b = zeros(a2, 2)
@@ -204,18 +239,107 @@ def _filter_minima(vehicle: Vehicle, speed: float) -> dict[str, float]:
 def _figure8_local_maximum(
     vehicle: Vehicle, band: Band, speeds_kmh: NDArray[np.float64], centre: NDArray[np.float64]
 ) -> float:
-    """Speed [km/h] of the local maximum of the centre RMS (refined by Brent)."""
+    """Speed [km/h] of the local maximum of the centre RMS (refined by Brent's bounded
+    search to 1e-3 km/h on the RMS to rtol 1e-8)."""
     interior = np.nonzero((centre[1:-1] > centre[:-2]) & (centre[1:-1] > centre[2:]))[0] + 1
     if interior.size == 0:
         return math.nan
     i = int(interior[0])
-    res = scipy.optimize.minimize_scalar(
-        lambda s: -float(rms(vehicle, s / 3.6, 0.0, band=band, rtol=1e-8).carbody[0]),
-        bounds=(speeds_kmh[i - 1], speeds_kmh[i + 1]),
-        method="bounded",
-        options={"xatol": 1e-3},
+    table = _SpeedTable(vehicle, [0.0], band)
+    x, _ = _minimize_bounded(
+        lambda s: -float(table.rms(np.array([s]), rtol=1e-8)[0][0, 0]),
+        (float(speeds_kmh[i - 1]), float(speeds_kmh[i + 1])), 1e-3,
     )
-    return float(res.x)
+    return float(x)
+
+
+class _SpeedTable:
+    """The RMS of one design at car body points over many speeds, as :func:`rms` gives
+    it speed by speed (the same nodes, weights and convergence test), the transfer
+    functions of every speed's nodes solved in a few large batches and kept for the
+    weightings that follow.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    x : sequence of float
+        Car body points [m].
+    band : Band
+    track : TrackSpectrum, optional
+        Default: the paper's.
+    """
+
+    def __init__(self, vehicle: Vehicle, x: Any, band: Band,
+                 track: TrackSpectrum | None = None) -> None:
+        self.vehicle, self.band = vehicle, band
+        self.x = np.atleast_1d(np.asarray(x, dtype=float))
+        self.track = paper_track() if track is None else track
+        self.model = build_model(vehicle)
+        self.rows = output_rows(self.model, vehicle, x, False)
+        #: (speed [km/h], level) -> (nodes [Hz], 2 w omega^4 G [weights], |h|^2 (N, O))
+        self._power: dict[tuple[float, int], tuple[NDArray[np.float64], NDArray[np.float64],
+                                                   NDArray[np.float64]]] = {}
+
+    def _solve(self, keys: list[tuple[float, int]]) -> None:
+        """Fill ``_power`` for ``(speed, level)`` pairs, in batches of about 40 000 nodes."""
+        todo = [k for k in dict.fromkeys(keys) if k not in self._power]
+        batch: list[tuple[tuple[float, int], NDArray[np.float64], NDArray[np.float64],
+                          NDArray[np.complex128]]] = []
+
+        def flush() -> None:
+            if not batch:
+                return
+            omega = np.concatenate([2 * np.pi * f for _, f, _, _ in batch])
+            u = np.concatenate([uk for _, _, _, uk in batch])
+            h = transfer_inputs(self.model, self.rows, omega, u)
+            p = h.real**2 + h.imag**2
+            i0 = 0
+            for key, f, w, _ in batch:
+                self._power[key] = (f, w, p[i0 : i0 + f.size])
+                i0 += f.size
+            batch.clear()
+
+        for kmh, level in todo:
+            speed = kmh / 3.6
+            lo, hi = self.band.limits(speed, self.track)
+            max_width = _max_width(speed, self.model.axle_positions, "geometric")
+            f, w = quadrature_nodes(lo, hi, max_width, level)
+            om = 2 * np.pi * f
+            weight = 2.0 * w * om**4 * self.track.psd_angular_frequency(om, speed)
+            batch.append(((kmh, level), f, weight,
+                          axle_inputs(om, speed, self.model.axle_positions)))
+            if sum(b[1].size for b in batch) >= 40_000:
+                flush()
+        flush()
+
+    def rms(self, speeds_kmh: NDArray[np.float64], weightings: Any = (None,),
+            rtol: float = 1e-6, max_level: int = 7) -> list[NDArray[np.float64]]:
+        """The RMS [m/s^2], ``(n_speed, O)``, for each of ``weightings`` (``None``: no
+        weighting) at the speeds ``speeds_kmh`` [km/h]: at each speed the first level at
+        which every point changes by less than ``rtol`` from the level below."""
+        speeds = [float(s) for s in speeds_kmh]
+        out = [np.empty((len(speeds), self.rows.shape[0])) for _ in weightings]
+        self._solve([(s, lv) for s in speeds for lv in (0, 1)])
+        for j, wfun in enumerate(weightings):
+            for i, s in enumerate(speeds):
+                prev, level = self._ms(s, 0, wfun), 0
+                while True:
+                    level += 1
+                    self._solve([(s, level)])
+                    cur = self._ms(s, level, wfun)
+                    err = np.abs(np.sqrt(cur) - np.sqrt(prev))
+                    if (np.all(err <= rtol * np.maximum(np.sqrt(cur), 1e-300))
+                            or np.max(err) <= 1e-300 or level >= max_level):
+                        break
+                    prev = cur
+                out[j][i] = np.sqrt(cur)
+        return out
+
+    def _ms(self, kmh: float, level: int, wfun: Any) -> NDArray[np.float64]:
+        f, weight, p = self._power[(kmh, level)]
+        if wfun is not None:
+            weight = weight * np.abs(np.asarray(wfun(f))) ** 2
+        return np.asarray(weight @ p)
 
 
 def reproduce(band: Band = PAPER_BAND, n_curve: int = 50) -> Reproduction:
@@ -227,9 +351,39 @@ def reproduce(band: Band = PAPER_BAND, n_curve: int = 50) -> Reproduction:
         Integration band of the RMS values.
     n_curve : int
         Points of the damping-ratio curves of Figures 5-7.
+
+    Returns
+    -------
+    Reproduction
+        The table, the 15 optimal damping ratios [-], the curves of Figures 5-8 (RMS
+        accelerations [m/s^2]) and the time taken [s].
     """
+    return _reproduce(band, n_curve)[0]
+
+
+#: Speeds [km/h] and car body points (as fractions of ``a2``) of the comfort map that
+#: ``railride paper`` adds beyond the paper.
+COMFORT_SPEEDS_KMH = np.arange(40.0, 241.0, 10.0)
+
+
+def _reproduce(band: Band = PAPER_BAND, n_curve: int = 50, comfort: bool = False
+               ) -> tuple[Reproduction, Any]:
+    """:func:`reproduce`, and with ``comfort`` the comfort map of Figure 8's design
+    (:func:`railride.studies.comfort_map` at :data:`COMFORT_SPEEDS_KMH` and Figure 8's
+    nine points) from the same transfer functions; ``None`` without.
+
+    Each damping-ratio line (the primary one, the secondary one with and without
+    filtering, at each speed) is one :class:`railride.optimize._LineQuadrature` shared
+    by the curve of its figure and by its optima; the curves are converged as
+    :func:`rms` converges a batch, the optima searched as :func:`optimal_damping`
+    searches them (with ``band_sensitivity=False``), so every number is the one those
+    functions give, to rounding.
+    """
+    from .comfort.vehicle import criterion
+
     t0 = time.perf_counter()
     vehicle = paper_vehicle()
+    track = paper_track()
     rows: list[Row] = []
     notes: list[str] = [f"band: {band}"]
 
@@ -237,9 +391,9 @@ def reproduce(band: Band = PAPER_BAND, n_curve: int = 50) -> Reproduction:
     rows.append(Row("track_rms_mm", "track irregularity RMS, eq. (18)",
                     PUBLISHED["track_rms_mm"], sigma_mm, TOLERANCE["track_rms_mm"], "mm"))
 
-    m = modes(build_model(vehicle))
-    fn = m.natural_frequencies_hz
-    label = dict(zip(m.labels, fn, strict=True))
+    model = build_model(vehicle)
+    fn, labels = _undamped_modes(model)
+    label = dict(zip(labels, fn, strict=True))
     rows += [
         Row("bounce_hz", "car body bounce natural frequency", PUBLISHED["bounce_hz"],
             label["carbody.bounce"], TOLERANCE["bounce_hz"], "Hz"),
@@ -267,26 +421,37 @@ def reproduce(band: Band = PAPER_BAND, n_curve: int = 50) -> Reproduction:
     zc_grid = np.linspace(0.01, 0.50, n_curve)
     curves["fig5_zeta"] = zb_grid
     curves["fig67_zeta"] = zc_grid
+    crit = criterion("rms")
+    # optimal_damping's search: bounds (0, 1], 20 grid points, xtol 1e-5, rtol 1e-6
+    bounds, n_grid, xtol, rtol = (0.0, 1.0), 20, 1e-5, 1e-6
+    z_least = bounds[1] / n_grid  # its least damped grid point
+    pitch_rows = output_rows(model, vehicle, [], bogie_pitch=True)
     for kmh in SPEEDS_KMH:
         speed = kmh / 3.6
-        opt = optimal_damping(vehicle, speed, "primary", band=band, band_sensitivity=False)
+        limits = band.limits(speed, track)
+        line = _LineQuadrature(vehicle, "primary", pitch_rows, speed, [limits], track,
+                               "geometric", None, min(z_least, float(zb_grid[0])))
+        _, level = line.converged([z_least], rtol)
+        opt = _optimum(vehicle, speed, "primary", limits, track, "geometric", bounds, n_grid,
+                       xtol, rtol, "rms", crit, source=(line, 0), level=level)
         optima["primary"][kmh] = opt.damping_ratio
         rows.append(Row(f"primary_{kmh}", f"optimal zeta_b, bogie pitch, {kmh} km/h",
                         PUBLISHED["primary"][kmh], opt.damping_ratio, TOLERANCE["primary"]))
-        designs = [vehicle.with_damping_ratios(primary=float(z)) for z in zb_grid]
-        curves[f"fig5_{kmh}"] = rms(designs, speed, [], band=band, bogie_pitch=True,
-                                    rtol=1e-6).bogie_pitch
+        curves[f"fig5_{kmh}"] = np.sqrt(line.converged(zb_grid, 1e-6)[0][:, 0])
         curves[f"fig5_opt_{kmh}"] = (opt.damping_ratio, opt.rms)
         # the paper takes its own primary optima for the secondary step
         base = vehicle.with_damping_ratios(primary=PUBLISHED["primary"][kmh])
-        designs = [base.with_damping_ratios(secondary=float(z)) for z in zc_grid]
-        for filt in ("geometric", "none"):
-            curves[f"fig67_{filt}_{kmh}"] = rms(
-                designs, speed, [0.0, vehicle.a2], band=band, filtering=filt, rtol=1e-6
-            ).carbody
+        car_rows = output_rows(build_model(base), base, [0.0, vehicle.a2], bogie_pitch=False)
+        lines = {filt: _LineQuadrature(base, "secondary", car_rows, speed, [limits], track,
+                                       filt, None, min(z_least, float(zc_grid[0])))
+                 for filt in ("geometric", "none")}
+        for filt, sec in lines.items():
+            curves[f"fig67_{filt}_{kmh}"] = np.sqrt(sec.converged(zc_grid, 1e-6)[0])
         for key, (target, filt) in _SECONDARY.items():
-            opt = optimal_damping(base, speed, target, band=band, filtering=filt,
-                                  band_sensitivity=False)
+            column = 0 if target == "centre" else 1
+            _, level = lines[filt].converged([z_least], rtol, columns=[column])
+            opt = _optimum(base, speed, target, limits, track, filt, bounds, n_grid, xtol,
+                           rtol, "rms", crit, source=(lines[filt], column), level=level)
             optima.setdefault(key, {})[kmh] = opt.damping_ratio
             curves[f"{key}_opt_{kmh}"] = (opt.damping_ratio, opt.rms)
             where = "centre" if target == "centre" else "above the bogie"
@@ -297,7 +462,8 @@ def reproduce(band: Band = PAPER_BAND, n_curve: int = 50) -> Reproduction:
     fig8 = vehicle.with_damping_ratios(primary=0.245, secondary=0.180)
     speeds = np.arange(40.0, 240.0 + 1e-9, 5.0)
     xs = np.linspace(-vehicle.a2, vehicle.a2, 9)
-    table = np.array([rms(fig8, s / 3.6, xs, band=band, rtol=1e-6).carbody for s in speeds])
+    table8 = _SpeedTable(fig8, xs, band, track)
+    (table,) = table8.rms(speeds, rtol=1e-6)
     curves.update(fig8_speed_kmh=speeds, fig8_x_m=xs, fig8_rms=table)
     centre = table[:, xs.size // 2]
     vmax = _figure8_local_maximum(fig8, band, speeds, centre)
@@ -323,7 +489,7 @@ def reproduce(band: Band = PAPER_BAND, n_curve: int = 50) -> Reproduction:
         "secondary optima use the paper's own primary optima (0.365/0.305/0.245), as the "
         "paper does; the paper's values are multiples of 0.005, as from a grid of that step"
     )
-    return Reproduction(
+    rep = Reproduction(
         rows=rows,
         natural_frequencies_hz=fn,
         track_rms_mm=sigma_mm,
@@ -332,6 +498,28 @@ def reproduce(band: Band = PAPER_BAND, n_curve: int = 50) -> Reproduction:
         band=band,
         seconds=time.perf_counter() - t0,
         notes=notes,
+    )
+    return rep, (_comfort_map(table8, COMFORT_SPEEDS_KMH) if comfort else None)
+
+
+def _comfort_map(table: _SpeedTable, speeds_kmh: NDArray[np.float64]) -> Any:
+    """:func:`railride.studies.comfort_map` of the table's design at its points, from its
+    transfer functions."""
+    from .comfort import en12299, sperling, weighting
+    from .studies import ComfortMap
+
+    a_wb, a_sp = table.rms(speeds_kmh, (weighting("Wb"), weighting("sperling-vertical")),
+                           rtol=1e-6)
+    v = table.vehicle
+    return ComfortMap(
+        speed_kmh=np.asarray(speeds_kmh, dtype=float),
+        x=table.x,
+        comfort_index_n=np.array([[en12299.comfort_index_simplified(float(a)) for a in r]
+                                  for r in a_wb]),
+        sperling_wz=np.array([[sperling.ride_index(float(a)) for a in r] for r in a_sp]),
+        zeta_primary=float(v.primary_damping_ratio),
+        zeta_secondary=float(v.secondary_damping_ratio),
+        band=str(table.band),
     )
 
 
@@ -373,81 +561,65 @@ def _optima_over_bands(
     each band ``b`` (geometric filter, the paper's track), sharing the work across bands.
 
     The least damped design and the grid of damping ratios are the same for every band,
-    and the transfer function at a node does not depend on the band: they are computed
-    once on the union of the bands' quadrature nodes, and each band sums its own nodes
-    with its own weights. The bounded Brent search that refines each optimum then runs
-    band by band, as :func:`railride.optimize.optimal_damping` runs it.
+    and the transfer function at a node does not depend on the band: one
+    :class:`railride.optimize._LineQuadrature` holds the union of the bands' nodes, each
+    band summing its own nodes with its own weights. Each band's level is that of its
+    least damped grid design (the test of
+    :func:`railride.spectra.converged_mean_square`); the bounded Brent searches that
+    refine the optima (those of :func:`railride.optimize.optimal_damping`) run side by
+    side, their evaluations batched.
     """
     from .optimize import parse_target
-    from .response import axle_inputs, output_rows, transfer_inputs
-    from .spectra import _NO_FILTER_MAX_WIDTH, filter_period, mean_square, quadrature_nodes
-    from .track import paper_track
 
     track = paper_track()
     tgt = parse_target(target, vehicle)
     grid = np.linspace(1.0 / 20, 1.0, 20)  # optimal_damping's grid over (0, 1], n_grid 20
-
-    def design(z: float) -> Vehicle:
-        if tgt.varies == "primary":
-            return vehicle.with_damping_ratios(primary=z)
-        return vehicle.with_damping_ratios(secondary=z)
-
-    model = build_model([design(float(z)) for z in grid])
-    rows = output_rows(model, vehicle, [] if tgt.kind == "primary" else [tgt.x],
+    labels = list(bands)
+    rows = output_rows(build_model(vehicle), vehicle, [] if tgt.kind == "primary" else [tgt.x],
                        bogie_pitch=tgt.kind == "primary")
-    limits = {label: band.limits(speed) for label, band in bands.items()}
-    period = filter_period(speed, model.axle_positions)
-    max_width = _NO_FILTER_MAX_WIDTH if math.isinf(period) else min(0.25 * period, 1.0)
-    cache: dict[int, dict[str, NDArray[np.float64]]] = {}
-
-    def grid_ms(level: int) -> dict[str, NDArray[np.float64]]:
-        """Mean squares of the grid designs for every band on quadrature ``level``."""
-        if level not in cache:
-            nodes = {k: quadrature_nodes(lo, hi, max_width, level) for k, (lo, hi)
-                     in limits.items()}
-            union, inverse = np.unique(np.concatenate([f for f, _ in nodes.values()]),
-                                       return_inverse=True)
-            omega = 2 * np.pi * union
-            u = axle_inputs(omega, speed, model.axle_positions)
-            h = transfer_inputs(model, rows, omega, u)[..., 0]  # (designs, nodes)
-            power = h.real**2 + h.imag**2
-            cache[level] = {}
-            i0 = 0
-            for k, (f, w) in nodes.items():
-                idx = inverse[i0 : i0 + f.size]
-                i0 += f.size
-                om = 2 * np.pi * f
-                weight = 2.0 * w * om**4 * track.psd_angular_frequency(om, speed)
-                cache[level][k] = power[:, idx] @ weight
-        return cache[level]
-
-    out = {}
+    quad = _LineQuadrature(vehicle, tgt.varies, rows, speed,
+                           [bands[k].limits(speed, track) for k in labels], track,
+                           "geometric", None, float(grid[0]))
     rtol, max_level, xtol = 1e-6, 7, 1e-5
-    for label, lim in limits.items():
+    levels = []
+    for k in range(len(labels)):
         # the level of the least damped design (converged_mean_square's test)
-        prev, level = grid_ms(0)[label][0], 0
+        prev, level = float(quad.mean_square(grid[:1], 0)[0, 0, k]), 0
         while True:
             level += 1
-            cur = grid_ms(level)[label][0]
+            cur = float(quad.mean_square(grid[:1], level)[0, 0, k])
             err = abs(math.sqrt(cur) - math.sqrt(prev))
             if err <= rtol * max(math.sqrt(cur), 1e-300) or err <= 1e-300 or level >= max_level:
                 break
             prev = cur
-        values = np.sqrt(grid_ms(level)[label])
-        i = int(np.argmin(values))
+        levels.append(level)
+    values = {lv: np.sqrt(quad.mean_square(grid, lv)[:, 0, :]) for lv in set(levels)}
+    best = []
+    searches = []
+    for k, lv in enumerate(levels):
+        v = values[lv][:, k]
+        i = int(np.argmin(v))
         a = grid[i - 1] if i > 0 else 0.0
         b = grid[i + 1] if i < grid.size - 1 else 1.0
+        best.append((float(grid[i]), float(v[i])))
+        searches.append(_bounded_search(max(float(a), 1e-12), float(b), xtol))
 
-        def one(z: float, lim: tuple[float, float] = lim, level: int = level) -> float:
-            ms, _ = mean_square(build_model(design(z)), rows, speed, lim, track,
-                                "geometric", level)
-            return float(math.sqrt(ms[0]))
+    def evaluate(active: list[int], xs: list[float]) -> list[float]:
+        # the unfinished searches' values, one batch per level
+        out = np.empty(len(xs))
+        for lv in set(levels[k] for k in active):
+            pos = [j for j, k in enumerate(active) if levels[k] == lv]
+            ms = quad.mean_square([xs[j] for j in pos], lv)
+            for n, j in enumerate(pos):
+                out[j] = math.sqrt(ms[n, 0, active[j]])
+        return list(out)
 
-        res = scipy.optimize.minimize_scalar(one, bounds=(max(a, 1e-12), b),
-                                             method="bounded", options={"xatol": xtol})
-        z_opt, v_opt = float(res.x), float(res.fun)
-        if values[i] < v_opt:
-            z_opt = float(grid[i])
+    results = _run_searches(searches, evaluate)
+    out = {}
+    for k, label in enumerate(labels):
+        z_opt, v_opt = results[k]
+        if best[k][1] < v_opt:
+            z_opt = best[k][0]
         out[label] = z_opt
     return out
 
@@ -461,12 +633,30 @@ def _csv_number(value: Any) -> str:
 
 
 def write_outputs(rep: Reproduction, out: str | Path) -> list[Path]:
-    """Write Figures 2-8 (PNG), ``table.csv`` and ``reproduction.json`` into ``out``."""
+    """Write Figures 2-8 (PNG), ``table.csv`` and ``reproduction.json`` into ``out``.
+
+    Parameters
+    ----------
+    rep : Reproduction
+        From :func:`reproduce`.
+    out : str or Path
+        Directory, created if missing.
+
+    Returns
+    -------
+    list of Path
+        The seven figures (sorted by name), then ``table.csv`` and ``reproduction.json``.
+    """
     from . import paper_figures
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     files = paper_figures.write_all(rep, out)
+    return [*files, *_write_data(rep, out)]
+
+
+def _write_data(rep: Reproduction, out: Path) -> list[Path]:
+    """``table.csv`` and ``reproduction.json`` of ``rep`` in the directory ``out``."""
     from .io import write_text_atomic
 
     lines = ["key,quantity,published,computed,difference,tolerance,ok"]
@@ -475,9 +665,8 @@ def write_outputs(rep: Reproduction, out: str | Path) -> list[Path]:
             f'{r.key},"{r.quantity}",{_csv_number(r.published)},{_csv_number(r.computed)},'
             f"{_csv_number(r.difference)},{_csv_number(r.tolerance)},{bool(r.ok)}"
         )
-    files.append(write_text_atomic(out / "table.csv", "\n".join(lines) + "\n"))
-    files.append(
-        write_text_atomic(out / "reproduction.json", json.dumps(rep.to_json(), indent=2) + "\n")
-    )
-    return files
-
+    return [
+        write_text_atomic(out / "table.csv", "\n".join(lines) + "\n"),
+        write_text_atomic(out / "reproduction.json",
+                          json.dumps(rep.to_json(), indent=2) + "\n"),
+    ]

@@ -414,32 +414,38 @@ def paper(out: Path, no_figures: bool, no_band_study: bool, as_json: bool) -> No
     """Reproduce the reference paper: published numbers beside computed ones, Figures 2-8."""
     import time
 
-    import numpy as np
+    # the figures are drawn by other processes, started first: those that need no
+    # number while the numbers are computed, the others as their numbers arrive
+    figures = None if no_figures else _PaperFigures.start(_make_out(out))
+    try:
+        import numpy as np
 
-    from ..reproduction import band_study, reproduce, write_outputs
+        from ..reproduction import _reproduce, _write_data, band_study
 
-    with _status("reproducing the paper"):
-        rep = reproduce()
-    study: dict[str, Any] = {}
-    t0 = time.perf_counter()
-    if not no_band_study:
-        with _status("the band study: 6 optima for each of 8 bands"):
-            study = band_study()
-    study_seconds = time.perf_counter() - t0
-    files = [] if no_figures else write_outputs(rep, _make_out(out))
-    # beyond the paper, kept apart in out/extension/: Figure 8 in comfort terms
-    from ..studies import comfort_map
-    from ..vehicle import paper_vehicle
-
-    fig8 = paper_vehicle().with_damping_ratios(primary=0.245, secondary=0.180)
-    with _status("the comfort map"):
-        cmap = comfort_map(fig8, np.arange(40.0, 241.0, 10.0), np.linspace(-fig8.a2, fig8.a2, 9),
-                           band=rep.band)
-    ext_files: list[Path] = []
-    if not no_figures:
-        ext = out / "extension"
-        _make_out(ext)
-        ext_files = [cmap.to_csv(ext / "comfort_map.csv"), cmap.plot(ext / "comfort_map.png")]
+        with _status("reproducing the paper"):
+            rep, cmap = _reproduce(comfort=True)
+        ext_files: list[Path] = []
+        if figures is not None:
+            figures.submit_reproduction(rep)
+            ext = _make_out(out / "extension")
+            comfort_png = figures.submit(_plot_comfort_map, (cmap, ext / "comfort_map.png"))
+            ext_files = [cmap.to_csv(ext / "comfort_map.csv")]
+        study: dict[str, Any] = {}
+        t0 = time.perf_counter()
+        if not no_band_study:
+            with _status("the band study: 6 optima for each of 8 bands"):
+                study = band_study()
+        study_seconds = time.perf_counter() - t0
+        files: list[Path] = []
+        if figures is not None:
+            written = _write_data(rep, out)
+            with _status("drawing the figures"):
+                drawn = figures.wait()
+            ext_files.append(drawn.pop(comfort_png))
+            files = [*sorted(drawn.values(), key=lambda p: p.name), *written]
+    finally:
+        if figures is not None:
+            figures.stop()
     if as_json:
         data = rep.to_json()
         data["extension"] = {
@@ -508,6 +514,179 @@ def paper(out: Path, no_figures: bool, no_band_study: bool, as_json: bool) -> No
                          + ", ".join(p.name for p in files) + "; and to "
                          f"{out}/extension/: " + ", ".join(p.name for p in ext_files),
                          soft_wrap=True)
+
+
+def _plot_comfort_map(cmap: Any, path: Path) -> Path:
+    """The comfort map's figure, written to ``path`` [PNG]; returns the path."""
+    return Path(cmap.plot(path))
+
+
+#: Stands for the reproduction in the figure jobs listed before it exists.
+_PENDING = "railride.paper.pending"
+
+
+class _PaperFigures:
+    """The figures of ``railride paper`` drawn by two processes while the numbers are
+    computed.
+
+    :meth:`start` forks a worker at once, which imports matplotlib, forks a second
+    (sharing that import) and draws the figures that need no number (Figures 2-4); the
+    others are drawn as :meth:`submit_reproduction` and :meth:`submit` hand them over;
+    :meth:`wait` returns every file. A job that fails, or whose process dies, is drawn
+    again in this process, so that its error is raised here. With one processor, or
+    without ``fork``, every figure is drawn here, in :meth:`wait`.
+    """
+
+    def __init__(self, out: Path, parallel: bool) -> None:
+        self.out = out
+        self.jobs: list[tuple[Any, tuple[Any, ...]]] = []
+        self.done: dict[int, Path] = {}
+        self.process: Any = None
+        if parallel:
+            import multiprocessing
+            import os
+            import sys
+
+            ctx = multiprocessing.get_context("fork")
+            self.tasks: Any = ctx.Queue()  # put without waiting for the workers
+            self.tasks.cancel_join_thread()
+            self.results: Any = ctx.SimpleQueue()
+            sys.stdout.flush()
+            sys.stderr.flush()
+            self.process = ctx.Process(target=_figure_worker,
+                                       args=(self.tasks, self.results, os.getpid(), True))
+            self.process.start()
+
+    @classmethod
+    def start(cls, out: Path) -> _PaperFigures:
+        """Start drawing into the directory ``out``: the figures that need no number."""
+        import multiprocessing
+        import os
+
+        parallel = ((os.cpu_count() or 1) > 1
+                    and "fork" in multiprocessing.get_all_start_methods())
+        self = cls(out, parallel)
+        for fn, args in self._paper_jobs(_PENDING):
+            if not any(a is _PENDING for a in args):
+                self.submit(fn, args)
+        return self
+
+    def _paper_jobs(self, rep: Any) -> list[tuple[Any, tuple[Any, ...]]]:
+        """The figures of :mod:`railride.paper_figures` as ``(function, arguments)``, or
+        one job of its ``write_all`` where it does not list them."""
+        from .. import paper_figures
+
+        jobs = getattr(paper_figures, "_jobs", None)
+        if jobs is None:
+            return [] if rep is _PENDING else [(_write_all, (rep, self.out))]
+        return [(fn, tuple(args)) for fn, args in jobs(rep, self.out)]
+
+    def submit(self, fn: Any, args: tuple[Any, ...]) -> int:
+        """Draw ``fn(*args)`` (returning a path or a list of paths); returns the job's
+        number."""
+        self.jobs.append((fn, args))
+        if self.process is not None:
+            self.tasks.put((len(self.jobs) - 1, fn, args))
+        return len(self.jobs) - 1
+
+    def submit_reproduction(self, rep: Any) -> None:
+        """Draw the figures that need the reproduction ``rep``."""
+        for fn, args in self._paper_jobs(rep):
+            if any(a is rep for a in args):
+                self.submit(fn, args)
+
+    def wait(self) -> dict[int, Path]:
+        """Every job's file by job number (of a job writing several: the first)."""
+        if self.process is not None:
+            for _ in range(2):
+                self.tasks.put(None)  # one stop for each drawing process
+            while len(self.done) < len(self.jobs):
+                if self.results.empty():
+                    if not self.process.is_alive() and self.results.empty():
+                        break  # the workers have gone: what they left is drawn here
+                    self.process.join(0.02)
+                    continue
+                i, path = self.results.get()
+                # failed there: drawn again here, to raise its error
+                self.done[i] = path if path is not None else _run_figure(*self.jobs[i])
+            self.process.join()
+            self.process = None
+        for i, (fn, args) in enumerate(self.jobs):
+            if i not in self.done:
+                self.done[i] = _run_figure(fn, args)
+        return dict(self.done)
+
+    def stop(self) -> None:
+        """End the drawing processes where :meth:`wait` has not (an error here)."""
+        if self.process is not None:
+            self.process.terminate()  # the worker ends its second one first
+            self.process.join()
+            self.process = None
+
+
+def _run_figure(fn: Any, args: tuple[Any, ...]) -> Path:
+    """``fn(*args)``: a figure's path (of a list of paths, the first)."""
+    result = fn(*args)
+    if isinstance(result, list | tuple):
+        return Path(result[0])
+    return Path(result)
+
+
+def _write_all(rep: Any, out: Path) -> list[Path]:
+    from ..paper_figures import write_all
+
+    return write_all(rep, out, workers=1)
+
+
+def _figure_worker(tasks: Any, results: Any, parent: int, first: bool) -> None:
+    """Draw the jobs ``(number, function, arguments)`` of ``tasks`` until a ``None``,
+    putting ``(number, path)`` on ``results`` (``path`` ``None`` where the job failed).
+
+    The ``first`` worker imports matplotlib and then forks the second, and ends it when
+    it is ended itself; either stops when its parent ``parent`` (a process id) has gone.
+    """
+    import os
+    import queue
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the command's process handles ^C
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if first:  # imported once, before the fork
+        import importlib
+
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        importlib.import_module("matplotlib.pyplot")
+        importlib.import_module("railride.paper_figures")
+        import multiprocessing
+
+        second = multiprocessing.get_context("fork").Process(
+            target=_figure_worker, args=(tasks, results, os.getpid(), False), daemon=True)
+        second.start()
+
+        def end(*_: Any) -> None:
+            second.terminate()
+            os._exit(1)
+
+        signal.signal(signal.SIGTERM, end)
+    while True:
+        try:
+            task = tasks.get(timeout=0.5)
+        except queue.Empty:
+            if os.getppid() != parent:
+                break
+            continue
+        if task is None:
+            break
+        i, fn, args = task
+        try:
+            path: Path | None = _run_figure(fn, args)
+        except Exception:  # drawn again by the command's process, which reports it
+            path = None
+        results.put((i, path))
+    if first:
+        second.join()
 
 
 def _class(n: float) -> str:
