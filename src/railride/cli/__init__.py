@@ -5,6 +5,7 @@ one message naming the option or field and the value, exit status 1 (2 for click
 usage errors), no traceback, and no file written.
 """
 
+from . import app as _app  # noqa: F401
 from . import comfort as _comfort  # noqa: F401  (registers the commands)
 from . import core as _core  # noqa: F401
 from . import design as _design  # noqa: F401
