@@ -13,7 +13,7 @@ import sys
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import TYPE_CHECKING, Any, NoReturn, TypeVar
 
 import click
 
@@ -107,14 +107,19 @@ TABLE_WIDTH = 100
 SCHEMA_VERSION = 1
 
 
-def _fail(message: str, code: int = 1) -> None:
+def _echo_error_json(message: str, code: int) -> None:
+    """The error object of ``--json`` on stdout (``railride schema error``)."""
+    click.echo(json.dumps({"schema_version": SCHEMA_VERSION, "railride_version": __version__,
+                           "error": {"message": message, "exit_code": code}}, indent=2))
+
+
+def _fail(message: str, code: int = 1) -> NoReturn:
     """One line ``Error: ...`` on stderr, and under ``--json`` a JSON object on stdout."""
     from rich.markup import escape
 
     ctx = click.get_current_context(silent=True)
     if ctx is not None and ctx.meta.get(_JSON):
-        click.echo(json.dumps({"schema_version": SCHEMA_VERSION, "railride_version": __version__,
-                               "error": {"message": message, "exit_code": code}}, indent=2))
+        _echo_error_json(message, code)
     _console(err=True).print(f"[bold red]Error:[/] {escape(message)}", markup=True,
                              soft_wrap=True)
     sys.exit(code)
@@ -205,6 +210,15 @@ def _with_option_names(err: InputError) -> InputError:
     return err if problems == err.problems else InputError(problems)
 
 
+class _SubGroup(click.Group):
+    """A group of commands under ``railride`` (``track``, ``study``): its commands get the
+    common options too."""
+
+    def add_command(self, cmd: click.Command, name: str | None = None) -> None:
+        _add_common_options(cmd)
+        super().add_command(cmd, name)
+
+
 class _Group(click.Group):
     """Turns every error into one message and a non-zero exit, and every warning into one
     line ``warning: ...`` on stderr (each distinct one once).
@@ -213,6 +227,8 @@ class _Group(click.Group):
     with 2, an interrupt with 130. Anything else is one line naming the exception, with
     ``--debug`` for the traceback.
     """
+
+    group_class = _SubGroup
 
     def add_command(self, cmd: click.Command, name: str | None = None) -> None:
         _add_common_options(cmd)
@@ -242,8 +258,14 @@ class _Group(click.Group):
             warnings.simplefilter("always", RailrideWarning)
             warnings.simplefilter("error", ConvergenceWarning)
             warnings.showwarning = _show_warning
+            # the command's own arguments, to answer a usage error under --json in JSON
+            raw = [*getattr(ctx, "_protected_args", []), *ctx.args]
             try:
                 return super().invoke(ctx)
+            except click.exceptions.UsageError as err:
+                if "--json" in raw:
+                    _echo_error_json(err.format_message(), err.exit_code)
+                raise
             except (click.exceptions.ClickException, click.exceptions.Exit,
                     click.exceptions.Abort, SystemExit):
                 raise

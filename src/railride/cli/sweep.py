@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import sys
 import time
 from pathlib import Path
 from typing import Any, NoReturn
@@ -15,6 +14,7 @@ from ._common import (
     _band,
     _console,
     _emit,
+    _fail,
     _filtering,
     _finite_x,
     _quiet,
@@ -132,15 +132,12 @@ def sweep(vehicle: Path | None, speeds: str, zp: str, zs: str, xs: tuple[float, 
 
 
 def _interrupted(err: KeyboardInterrupt) -> NoReturn:
-    """Ctrl-C: one line saying what is kept, exit status 130 (128 + SIGINT)."""
-    from rich.markup import escape
-
+    """Ctrl-C: one line saying what is kept (and the error object under --json), exit
+    status 130 (128 + SIGINT)."""
     from ..sweep import SweepInterrupted
 
     text = "interrupted"
     if isinstance(err, SweepInterrupted) and err.parts is not None:
         text = (f"interrupted after {err.done} of {err.total} blocks (kept in {err.parts}); "
                 "the same command with --resume continues")
-    _console(err=True).print(f"[bold red]Error:[/] {escape(text)}", markup=True,
-                             soft_wrap=True)
-    sys.exit(130)
+    _fail(text, code=130)
