@@ -84,6 +84,7 @@ nav:
       - design.md
       - reliability.md
       - performance.md
+      - json.md
   # each page is written by docs/hooks.py: reference/NAME.md documents module NAME
   - API reference:
       - reference/railride.md
