@@ -11,9 +11,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import railride
+from railride import design
 from railride.cli import main
 from railride.design import pareto_front, robust_damping, sobol_indices
-from railride.errors import InputError
+from railride.errors import InputError, RailrideWarning
 from railride.sweep import SweepSpec, sweep_block
 from railride.track import paper_track
 
@@ -173,19 +174,100 @@ def test_nsga2_front_is_non_dominated_and_close_to_the_grid_front():
 
 
 def test_cli_sensitivity_explains_its_intervals_and_warns_on_few_samples():
-    from click.testing import CliRunner
-
-    from railride.cli import main
-
     r = CliRunner().invoke(main, ["sensitivity", "--speed-kmh", "160", "--samples", "8"])
     assert r.exit_code == 0, r.output
     assert "95 % bootstrap interval" in r.stdout
-    assert "8 samples are too few" in r.stdout
+    assert "S_i [-]" in r.stdout and "S_Ti [-]" in r.stdout  # the columns carry units
+    assert "(30000 kg)" in r.stdout and "(1e+06 N/m)" in r.stdout  # so do the parameters
+    warned = [line for line in r.stderr.splitlines() if line.startswith("warning:")]
+    assert len(warned) == 1 and "8 samples are too few for stable Sobol indices" in warned[0]
     j = CliRunner().invoke(main, ["sensitivity", "--speed-kmh", "160", "--samples", "8",
                                   "--json"])
-    import json
-
     data = json.loads(j.stdout)
-    widest = max(max(data["first_order_conf95"]), max(data["total_conf95"]))
-    assert data["stable"] is (widest <= 0.1)
+    assert data["interval"]["kind"] == "bootstrap" and data["interval"]["level"] == 0.95
+    assert data["interval"]["resamples"] == 200
+    assert "1.96 standard deviations" in data["interval"]["half_width"]
     assert data["stable"] is False
+    assert any("too few" in w for w in data["warnings"])
+    # the flag follows the rule of SobolResult.instability: an interval wider than its index
+    s1, c1 = np.array(data["first_order"]), np.array(data["first_order_conf95"])
+    assert np.any(c1 > np.maximum(np.abs(s1), 0.05))
+
+
+def _sobol(first, total, first_conf, total_conf):
+    return design.SobolResult(names=("a", "b"), first_order=np.array(first),
+                              total=np.array(total), first_order_conf=np.array(first_conf),
+                              total_conf=np.array(total_conf), n_evaluations=64, n_samples=16,
+                              bootstrap=100)
+
+
+@pytest.mark.parametrize(("result", "needles"), [
+    (_sobol([0.6, 0.3], [0.62, 0.31], [0.04, 0.03], [0.02, 0.02]), []),
+    (_sobol([0.6, 0.001], [0.62, 0.002], [0.04, 0.01], [0.02, 0.001]), []),  # small, resolved
+    (_sobol([0.6, 0.3], [0.62, 0.31], [0.9, 0.03], [0.02, 0.02]),
+     ["first-order index of a (+-0.9) is wider than the index (0.600)"]),
+    (_sobol([0.6, 0.01], [0.62, 0.01], [0.04, 0.03], [0.02, 0.08]),
+     ["total index of b (+-0.08)"]),
+    (_sobol([0.9, 0.3], [0.6, 0.31], [0.1, 0.03], [0.05, 0.02]),
+     ["first-order index of a (0.900) is above its total index (0.600)"]),
+])
+def test_sobol_instability_rules(result, needles):
+    reasons = result.instability()
+    assert len(reasons) == len(needles) and result.stable is (not needles)
+    for reason, needle in zip(reasons, needles, strict=True):
+        assert needle in reason
+
+
+def test_sobol_batch_gives_the_same_numbers_and_warns_once():
+    def f(p):
+        return np.sin(p[0]) + 7 * np.sin(p[1]) ** 2 + 0.1 * p[2] ** 4 * np.sin(p[0])
+
+    bounds = [(-np.pi, np.pi)] * 3
+    one = sobol_indices(f, bounds, n=512, seed=3, bootstrap=30)
+    calls = []
+
+    def batch(points):
+        calls.append(points.shape)
+        return np.array([f(p) for p in points])
+
+    many = sobol_indices(batch, bounds, n=512, seed=3, bootstrap=30, batch=True)
+    assert calls == [(512 * 5, 3)]
+    for name in ("first_order", "total", "first_order_conf", "total_conf"):
+        np.testing.assert_array_equal(getattr(many, name), getattr(one, name))
+    with pytest.warns(RailrideWarning, match=r"^16 samples are too few") as rec:
+        sobol_indices(f, bounds, n=16, seed=3)
+    assert len(rec) == 1 and "\n" not in str(rec[0].message)
+    with pytest.raises(InputError, match="func"):
+        sobol_indices(lambda pts: np.zeros(3), bounds, n=16, batch=True)
+    with pytest.raises(InputError, match="bootstrap"):
+        sobol_indices(f, bounds, n=16, bootstrap=1)
+
+
+def test_sobol_intervals_explained():
+    r = sobol_indices(lambda p: p[0] + 0.5 * p[1], [(0, 1), (0, 1)], n=256, bootstrap=40)
+    assert r.n_samples == 256 and r.bootstrap == 40
+    assert "95 % bootstrap interval" in r.interval and "40 resamples" in r.interval
+    assert "256 base samples" in r.interval
+
+
+def test_robust_result_records_its_criterion(robust):
+    assert robust.criterion == "rms"
+    r = robust_damping(railride.paper_vehicle(), [160.0], x=9.6, band=BAND, grid=(4, 4),
+                       criterion="comfort")
+    assert r.criterion == "comfort" and r.to_dict()["criterion"] == "comfort"
+    # the comfort index is 6 a_wb: the same pair's Wb-weighted RMS, times 6
+    spec = SweepSpec(vehicle=railride.paper_vehicle(), speed_kmh=np.array([160.0]),
+                     zeta_primary=np.array([r.zeta_primary]),
+                     zeta_secondary=np.array([r.zeta_secondary]), x=np.array([9.6]),
+                     band=BAND, track=paper_track())
+    awb = float(np.sqrt(sweep_block(spec, [0])["ms_wb"][0, 0, 0]))
+    assert r.objective == pytest.approx(6.0 * awb, rel=1e-12)
+    assert "criterion=comfort" in repr(r)
+
+
+def test_cli_robust_table_carries_units():
+    r = CliRunner().invoke(main, ["robust", "--speed-kmh", "120:240:3", "--x", "9.6"])
+    assert r.exit_code == 0, r.output
+    assert "speed [km/h]" in r.stdout and "car body RMS [m/s^2]" in r.stdout
+    assert "bogie pitch RMS [m/s^2]" in r.stdout
+    assert "zeta_b = " in r.stdout and "[m/s^2]" in r.stdout.split("optimum")[-1]

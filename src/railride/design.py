@@ -76,6 +76,9 @@ class RobustResult(_ResultMixin):
     grid_objective : ndarray, shape (n_p, n_s)
         The objective on the search grid (``inf`` where the cap fails), for plotting.
     grid_zeta_primary, grid_zeta_secondary : ndarray
+    criterion : str
+        What ``objective`` and ``per_speed`` are of: ``"rms"``, the car body RMS
+        [m/s^2], or ``"comfort"``, EN 12299 ``N = 6 a_wb`` [-].
     """
 
     zeta_primary: float
@@ -88,21 +91,33 @@ class RobustResult(_ResultMixin):
     grid_objective: NDArray[np.float64]
     grid_zeta_primary: NDArray[np.float64]
     grid_zeta_secondary: NDArray[np.float64]
+    criterion: str = "rms"
 
-    _summary_fields = ("zeta_primary", "zeta_secondary", "objective", "feasible",
-                       "speed_kmh", "grid_objective")
+    _summary_fields = ("zeta_primary", "zeta_secondary", "objective", "criterion",
+                       "feasible", "speed_kmh", "grid_objective")
 
-    def plot(self, ax: Axes | None = None, criterion: str = "rms", **kwargs: Any) -> Axes:
-        """The objective over the ``(zeta_b, zeta_c)`` search grid with the optimum marked;
-        returns the matplotlib axes.
+    def plot(self, ax: Axes | None = None, criterion: str | None = None,
+             **kwargs: Any) -> Axes:
+        """The objective over the ``(zeta_b, zeta_c)`` search grid with the optimum marked.
 
-        ``criterion`` names the colour bar: the one :func:`robust_damping` was called with
-        (``"rms"`` [m/s^2] or ``"comfort"``, EN 12299 ``N`` [-]); the result does not
-        record it.
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Draw into it (default: a new figure).
+        criterion : {"rms", "comfort"}, optional
+            Names the colour bar (car body RMS [m/s^2] or EN 12299 ``N`` [-]); default
+            :attr:`criterion`, the one :func:`robust_damping` was called with.
+        **kwargs
+            Passed to :func:`railride.plots.plot_robust`.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            ``zeta_b`` [-] across, ``zeta_c`` [-] up.
         """
         from .plots import plot_robust
 
-        return plot_robust(self, ax=ax, criterion=criterion, **kwargs)
+        return plot_robust(self, ax=ax, criterion=criterion or self.criterion, **kwargs)
 
 
 def _values(blocks: dict[str, NDArray[np.float64]], criterion: str, ix: int) -> Any:
@@ -132,11 +147,14 @@ def robust_damping(
 
     Parameters
     ----------
+    vehicle : Vehicle
+        The design; its damping is replaced by the pairs searched.
     speeds_kmh : array_like
         The speed range [km/h].
     x : float
         Car body point [m].
     band : Band
+        Integration band (default 0.4-80 Hz).
     tracks : sequence of TrackSpectrum, optional
         The criterion is the worst over these spectra (default: the paper's).
     objective : {"worst", "mean"}
@@ -151,6 +169,12 @@ def robust_damping(
         Search intervals of the damping ratios.
     grid : (int, int)
         Points of the starting grid.
+
+    Returns
+    -------
+    RobustResult
+        The pair [-], the objective (in the criterion's unit: m/s^2 or -), the criterion
+        and the bogie pitch RMS [m/s^2] at each speed, the search grid and ``criterion``.
     """
     speeds = np.atleast_1d(np.asarray(speeds_kmh, dtype=float))
     if objective not in ("worst", "mean"):
@@ -245,6 +269,7 @@ def robust_damping(
         zeta_primary=float(z0[0]), zeta_secondary=float(z0[1]), objective=val,
         per_speed=per, bogie_pitch=bp, feasible=ok, speed_kmh=speeds,
         grid_objective=grid_obj, grid_zeta_primary=zp, grid_zeta_secondary=zs,
+        criterion=criterion,
     )
 
 
@@ -512,9 +537,9 @@ def sobol_indices(
 
 
 #: Estimated time of one optimisation of the sensitivity study [s]: all of them are run
-#: together (``_population_optima``), about 5 ms each on 2 cores; the estimate errs on the
-#: safe side.
-_SECONDS_PER_OPTIMUM = 0.02
+#: together (``_population_optima``), measured about 0.012 s each (192 in 2.4 s on 2
+#: loaded cores); the estimate errs on the safe side.
+_SECONDS_PER_OPTIMUM = 0.03
 
 #: Parameters of :func:`optimum_sensitivity`: vehicle field names.
 SENSITIVITY_PARAMETERS = ("carbody_mass", "bogie_mass", "primary_stiffness",
@@ -622,10 +647,14 @@ def optimum_sensitivity(
 # Designs where the structure does not hold (a damping not linear in the ratio, a
 # quadrature that does not converge, the work limits) are passed to optimal_damping.
 
-#: Designs searched together (their eliminations are kept: about 150 bytes per node each).
+#: Designs searched together (their eliminations are kept: 80 bytes per node each).
 _POPULATION_CHUNK = 64
-#: (design, node) systems per elimination call: bounds its working memory.
-_ELIMINATION_SYSTEMS = 2**17
+#: (design, node) systems per elimination call: bounds its working memory (about 200 MB
+#: for the 6 coordinates of the rigid vehicle).
+_ELIMINATION_SYSTEMS = 2**16
+#: Largest eliminations kept for one level of a chunk [bytes]; designs that need a finer
+#: level (a wide band, a sharp resonance) are left to optimal_damping.
+_MAX_KEPT_BYTES = 2**28
 #: Highest quadrature level of the convergence loop (that of ``converged_mean_square``).
 _MAX_LEVEL = 7
 
@@ -824,6 +853,7 @@ def _layout(model: Any) -> tuple[Any, ...]:
 
 def _chunk_optima(
     vehicles: Sequence[Vehicle],
+    base: Sequence[Any],
     x: Sequence[float],
     speed: float,
     limits: tuple[float, float],
@@ -836,8 +866,9 @@ def _chunk_optima(
     rtol: float,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
     """The optima of designs of one speed and layout (``_optimum`` of
-    :mod:`railride.optimize` on each): ``(damping ratio, criterion, done)``; designs not
-    ``done`` are left to ``optimal_damping``."""
+    :mod:`railride.optimize` on each), ``base`` their models without secondary damping:
+    ``(damping ratio, criterion, done)``; designs not ``done`` are left to
+    ``optimal_damping``."""
     from .errors import WorkLimitError
     from .model import build_model
     from .response import axle_inputs, output_rows
@@ -853,8 +884,8 @@ def _chunk_optima(
     lo, hi = bounds
     n_d = len(vehicles)
     z_ref = 0.5 * (float(grid[0]) + float(grid[-1]))
-    models = [[build_model(v.with_damping_ratios(secondary=z)) for v in vehicles]
-              for z in (0.0, 1.0, z_ref)]
+    models = [list(base)] + [[build_model(v.with_damping_ratios(secondary=z)) for v in vehicles]
+                             for z in (1.0, z_ref)]
     m0, m1, mr = ({name: np.stack([getattr(mo, name) for mo in ms]) for name in
                    ("mass", "stiffness", "damping", "input_stiffness", "input_damping")}
                   for ms in models)
@@ -905,11 +936,14 @@ def _chunk_optima(
     for level in range(_MAX_LEVEL + 1):
         if active.size == 0:
             break
+        n_nodes = node_count(limits[0], limits[1], max_width, level)
         try:
-            _check_quadrature_work(node_count(limits[0], limits[1], max_width, level), 1,
-                                   n_dof)
+            _check_quadrature_work(n_nodes, 1, n_dof)
         except WorkLimitError:
             done[active] = False  # optimal_damping says what the limits stopped
+            break
+        if active.size * n_nodes * 80 > _MAX_KEPT_BYTES:
+            done[active] = False  # one at a time: the memory of one design only
             break
         el = eliminate(active, level)
         cur = np.sqrt(el.mean_square(np.arange(active.size), np.full(active.size, grid[0])))
@@ -1022,19 +1056,20 @@ def _population_optima(
     grid = np.linspace(lo if lo > 0 else hi / n_grid, hi, n_grid)
     limits: dict[float, tuple[float, float]] = {}
     groups: dict[tuple[Any, ...], list[int]] = {}
-    for i, v in enumerate(vs):
+    base = [build_model(v.with_damping_ratios(secondary=0.0)) for v in vs]
+    for i in range(len(vs)):
         speed = check_speed(float(sp[i]))
         if speed not in limits:
             limits[speed] = band.limits(speed, track)
-        groups.setdefault((speed, _layout(build_model(v))), []).append(i)
+        groups.setdefault((speed, _layout(base[i])), []).append(i)
     z = np.full(len(vs), np.nan)
     val = np.full(len(vs), np.nan)
     for (speed, _), members in groups.items():
         for i0 in range(0, len(members), _POPULATION_CHUNK):
             idx = np.array(members[i0:i0 + _POPULATION_CHUNK])
-            zc, vc, ok = _chunk_optima([vs[i] for i in idx], xs[idx].tolist(), speed,
-                                       limits[speed], track, mode, crit, (lo, hi), grid,
-                                       xtol, rtol)
+            zc, vc, ok = _chunk_optima([vs[i] for i in idx], [base[i] for i in idx],
+                                       xs[idx].tolist(), speed, limits[speed], track, mode,
+                                       crit, (lo, hi), grid, xtol, rtol)
             z[idx], val[idx] = zc, vc
             for i in idx[~ok]:
                 r = optimal_damping(vs[i], speed, Target("carbody", float(xs[i])), band=band,

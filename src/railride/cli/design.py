@@ -23,7 +23,12 @@ from ._common import (
 )
 
 #: Column headings of the design criteria, with their units.
-_CRITERION_LABEL = {"rms": "RMS [m/s^2]", "comfort": "EN 12299 N = 6 a_wb [-]"}
+_CRITERION_LABEL = {"rms": "car body RMS [m/s^2]", "comfort": "EN 12299 N = 6 a_wb [-]"}
+#: The units of the design criteria.
+_CRITERION_UNIT = {"rms": "m/s^2", "comfort": "-"}
+#: Units of the parameters of the sensitivity study.
+_PARAMETER_UNIT = {"carbody_mass": "kg", "bogie_mass": "kg", "primary_stiffness": "N/m",
+                   "secondary_stiffness": "N/m"}
 
 
 def _tracks(names: str, track_a: float | None, track_b: float | None) -> list[Any]:
@@ -146,8 +151,9 @@ def robust(vehicle: Path | None, speeds: str, x: float, objective: str, weights:
            ["speed [km/h]", _CRITERION_LABEL[criterion], "bogie pitch RMS [m/s^2]"],
            [[f"{s:g}", f"{c:.4f}", f"{b:.3f}"] for s, c, b in zip(
                r.speed_kmh, r.per_speed, r.bogie_pitch, strict=True)],
-           [f"optimum zeta_b = {r.zeta_primary:.4f}, zeta_c = {r.zeta_secondary:.4f}, "
-            f"{objective} = {r.objective:.4f}", *notes, *[f"wrote {p}" for p in files]])
+           [f"optimum zeta_b = {r.zeta_primary:.4f} [-], zeta_c = {r.zeta_secondary:.4f} [-], "
+            f"{objective} = {r.objective:.4f} [{_CRITERION_UNIT[criterion]}]", *notes,
+            *[f"wrote {p}" for p in files]])
 
 
 @main.command()
@@ -263,7 +269,7 @@ def sensitivity(vehicle: Path | None, speed_kmh: float, target: str, spread: flo
     v = _vehicle(vehicle, None, None)
     band = _band(f_min, f_max, lambda_min, lambda_max)
     try:
-        with _status("Sobol sensitivity: one optimisation per sample"):
+        with _status("Sobol sensitivity: the optimum of every sample"):
             r = optimum_sensitivity(v, speed_kmh, target, band=band, spread=spread, n=samples,
                                     seed=seed)
     except InputError as err:
@@ -282,30 +288,31 @@ def sensitivity(vehicle: Path | None, speed_kmh: float, target: str, spread: flo
         ax.set_title(f"Optimal zeta_c ({target}, {speed_kmh:g} km/h), +-{spread:.0%}")
         ax.legend()
         files.append(_save_figure(fig, out, "sensitivity.png"))
+    interval = {"kind": "bootstrap", "level": 0.95, "resamples": r.bootstrap,
+                "half_width": "1.96 standard deviations of the index over the bootstrap "
+                              "resamples of the base samples (normal approximation)"}
     data = {
         "parameters": list(r.names),
         "first_order": r.first_order.tolist(),
         "total": r.total.tolist(),
         "first_order_conf95": r.first_order_conf.tolist(),
         "total_conf95": r.total_conf.tolist(),
+        "interval": interval,
         "evaluations": r.n_evaluations,
+        "stable": r.stable,
         "files": [str(p) for p in files],
     }
-    widest = float(max(np.max(r.first_order_conf), np.max(r.total_conf)))
-    notes = [f"{r.n_evaluations} optimisations ({samples} samples); +- is the half-width of "
-             "the 95 % bootstrap interval of each index"]
-    if widest > 0.1:
-        notes.append(f"{samples} samples are too few for stable indices (intervals up to "
-                     f"+-{widest:.2g}); a first-order index above the total one is sampling "
-                     "error: give --samples 256 or more")
-    data["stable"] = widest <= 0.1
     if as_json:
         _emit(data)
         return
+    notes = [f"{r.n_evaluations} optimisations ({samples} samples); +- is the half-width of "
+             f"the 95 % bootstrap interval of each index: {interval['half_width']}, "
+             f"{r.bootstrap} resamples"]
     _table(f"Sobol indices of the optimal secondary damping ratio ({target}, "
-           f"{speed_kmh:g} km/h, parameters +-{spread:.0%})",
-           ["parameter", "first order (95 % interval)", "total (95 % interval)"],
-           [[n, f"{s:.3f} +- {c:.3f}", f"{t:.3f} +- {d:.3f}"] for n, s, c, t, d in zip(
+           f"{speed_kmh:g} km/h, parameters +-{spread:.0%}; +-: 95 % bootstrap interval)",
+           ["parameter (nominal)", "first order S_i [-] +- 95 %", "total S_Ti [-] +- 95 %"],
+           [[f"{n} ({getattr(v, n):.6g} {_PARAMETER_UNIT.get(n, '')})".replace(" )", ")"),
+             f"{s:.3f} +- {c:.3f}", f"{t:.3f} +- {d:.3f}"] for n, s, c, t, d in zip(
                r.names, r.first_order, r.first_order_conf, r.total, r.total_conf,
                strict=True)],
            [*notes, *[f"wrote {p}" for p in files]])
