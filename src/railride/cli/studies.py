@@ -147,6 +147,7 @@ def flexible_command(vehicle: Path | None, bending_hz: str, speeds: str, length_
         for i, f in enumerate(s.bending_frequency_hz)]
     rows.append(["rigid"] + [f"{z:.3f} / {n:.3f}" for z, n in zip(
         s.rigid_damping_ratio, s.rigid_comfort_index_n, strict=True)])
-    _table("Optimal zeta_c / EN 12299 N at the centre against the first bending frequency",
+    _table("Optimal zeta_c [-] / EN 12299 N [-] at the centre against the first bending "
+           "frequency",
            ["f1 [Hz]"] + [f"{kmh:g} km/h" for kmh in s.speed_kmh], rows,
            [f"wrote {p}" for p in files])
