@@ -33,6 +33,8 @@ __all__ = [
     "output_rows",
 ]
 
+import math
+import threading
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -300,31 +302,367 @@ def _combine_rows(
 def axle_transfer(
     model: LinearModel, rows: NDArray[np.float64], omega: NDArray[np.float64]
 ) -> NDArray[np.complex128]:
-    """Output displacement per unit input at each axle, shape ``(*B, n_f, n_out, n_axle)``.
+    """Output displacement per unit input at each axle.
 
     The speed-independent part of :func:`transfer`: the response to any axle inputs
     ``u`` is ``sum_a T[..., a] u_a``.
+
+    Parameters
+    ----------
+    model : LinearModel
+        With batch shape ``B`` (``()`` for one design).
+    rows : ndarray, shape (n_out, n)
+        Output rows (:func:`output_rows`) [m per coordinate].
+    omega : ndarray, shape (n_f,)
+        Angular frequency [rad/s].
+
+    Returns
+    -------
+    ndarray, shape (*B, n_f, n_out, n_axle)
+        ``T = rows (K - omega^2 M + i omega C)^-1 (K_u + i omega C_u)`` [m/m].
     """
     batch = model.batch_shape
+    w = np.atleast_1d(np.asarray(omega, dtype=float))
+    t = axle_transfer_rows(model, rows, w)  # (n_out, n_axle, D, F)
+    return t.transpose(2, 3, 0, 1).reshape((*batch, w.size, rows.shape[0], t.shape[1]))
+
+
+def axle_transfer_rows(
+    model: LinearModel, rows: NDArray[np.float64], omega: NDArray[np.float64]
+) -> NDArray[np.complex128]:
+    """:func:`axle_transfer` laid out output and axle first, for sums over the axles.
+
+    Parameters
+    ----------
+    model : LinearModel
+        With any batch shape; the batch is flattened to ``D`` designs.
+    rows : ndarray, shape (n_out, n)
+        Output rows [m per coordinate].
+    omega : ndarray, shape (n_f,)
+        Angular frequency [rad/s].
+
+    Returns
+    -------
+    ndarray, shape (n_out, n_axle, D, n_f)
+        ``T`` [m/m]: one sparse elimination (:func:`railride.linalg.solve_pattern`) of
+        every (design, frequency) pair with the axle inputs as right-hand sides; the
+        systems that meet a small pivot are solved again with pivoting.
+    """
     n = len(model.dof_names)
     w = np.atleast_1d(np.asarray(omega, dtype=float))
-    n_axle = model.axle_positions.size
-    _, k, m, c, ku, cu = _flat_matrices(model)
+    n_design, k, m, c, ku, cu = _flat_matrices(model)
+    n_axle = ku.shape[-1]
     z = _dynamic_stiffness(k, m, c, w)
-    iw = (1j * w)[None, :]
-    # right-hand sides: (K_u + i omega C_u) e_a for each axle a -> (n, A, D*F)
-    ru = ku.transpose(1, 2, 0)[..., None] + iw[None, None] * cu.transpose(1, 2, 0)[..., None]
-    rhs = [ru[i].reshape(n_axle, -1) for i in range(n)]
+    # right-hand sides: (K_u + i omega C_u) e_a for each axle a -> n rows of (A, D*F)
+    ru = np.empty((n, n_axle, n_design, w.size), dtype=complex)
+    ru.real = ku.transpose(1, 2, 0)[..., None]
+    ru.imag = cu.transpose(1, 2, 0)[..., None] * w
+    rhs = list(ru.reshape(n, n_axle, -1))
     q, suspect = solve_pattern(z, rhs, n)
-    qa = np.stack(q)  # (n, A, D*F)
     if np.any(suspect):
+        qa = np.stack(q)  # (n, A, D*F)
         idx = np.nonzero(suspect)[0]
         d_idx, f_idx = np.divmod(idx, w.size)
         zd = _dense_dynamic_stiffness(k, m, c, w, d_idx, f_idx)
         rd = ku[d_idx] + (1j * w[f_idx])[:, None, None] * cu[d_idx]
         qa[:, :, idx] = np.linalg.solve(zd, rd).transpose(1, 2, 0)
-    t = np.einsum("on,nax->xoa", rows, qa)
-    return t.reshape((*batch, w.size, rows.shape[0], n_axle))
+        q = list(qa)
+    out = np.zeros((rows.shape[0], n_axle, n_design * w.size), dtype=complex)
+    for o, row in enumerate(rows):
+        for j in np.nonzero(row)[0]:
+            if row[j] == 1.0:
+                out[o] += q[j]
+            else:
+                out[o] += float(row[j]) * q[j]
+    return out.reshape(rows.shape[0], n_axle, n_design, w.size)
+
+
+#: Largest relative deviation from pivoted dense solves, at the check frequencies, that
+#: :func:`modal_transfer` accepts.
+MODAL_RTOL = 1e-11
+#: Largest condition number (1-norm) of the eigenvector matrix that :func:`pole_residue`
+#: accepts.
+_MODAL_MAX_COND = 1e8
+#: Check frequencies of :func:`modal_transfer`.
+_MODAL_CHECKS = 8
+#: Rows of one matrix product in :func:`evaluate_pole_residue` (small enough for one
+#: thread of any BLAS).
+_BLAS_ROWS = 256
+
+
+_SCRATCH = threading.local()
+#: Largest scratch buffer kept per thread and name [bytes].
+_SCRATCH_MAX_BYTES = 1 << 22
+
+
+def scratch(name: str, shape: tuple[int, ...], dtype: type = complex) -> NDArray[Any]:
+    """An uninitialised array of ``shape`` in a buffer kept per thread and ``name``, for
+    intermediate results that do not leave the function using them.
+
+    Fresh memory costs a page fault per 4 kB the first time it is written (several
+    microseconds each on a virtual machine); a kept buffer does not. Buffers above 4 MB
+    are not kept.
+    """
+    dt = np.dtype(dtype)
+    n = int(np.prod(shape))
+    if n * dt.itemsize > _SCRATCH_MAX_BYTES:
+        return np.empty(shape, dtype=dt)
+    bufs: dict[str, NDArray[Any]] | None = getattr(_SCRATCH, "bufs", None)
+    if bufs is None:
+        bufs = _SCRATCH.bufs = {}
+    buf = bufs.get(name)
+    if buf is None or buf.dtype != dt or buf.size < n:
+        buf = bufs[name] = np.empty(max(n, 1024), dtype=dt)
+    return buf[:n].reshape(shape)
+
+
+@dataclass(frozen=True)
+class PoleResidue:
+    """Axle transfer functions in pole-residue form, one set per design.
+
+    ``T(omega) = direct + sum_r residues[r] / (i omega - poles[r])``, with ``T`` the
+    output displacement per unit input at each axle (:func:`axle_transfer`).
+
+    Attributes
+    ----------
+    poles : ndarray, shape (D, n_state)
+        Eigenvalues of the first-order system [1/s].
+    residues : ndarray, shape (D, n_state, n_out * n_axle)
+        [m/m per second].
+    direct : ndarray, shape (D, n_out * n_axle)
+        The part that does not vanish at high frequency [m/m] (zero unless an output
+        row reaches a massless coordinate driven through a damper by an axle).
+    n_out, n_axle : int
+    condition : ndarray, shape (D,)
+        Condition number (1-norm) of each eigenvector matrix.
+    """
+
+    poles: NDArray[np.complex128]
+    residues: NDArray[np.complex128]
+    direct: NDArray[np.complex128]
+    n_out: int
+    n_axle: int
+    condition: NDArray[np.float64]
+
+
+def _first_order(
+    k: NDArray[np.float64], m: NDArray[np.float64], c: NDArray[np.float64],
+    ku: NDArray[np.float64], cu: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
+           NDArray[np.intp], NDArray[np.intp]] | None:
+    """``(A, B_0, B_1, i_m, i_l)`` of :func:`pole_residue` for any mass matrix: the
+    coordinates ``i_m`` with inertia and the massless ``i_l``; ``None`` where a massless
+    node has no damping or a matrix to invert is singular."""
+    n_design = k.shape[0]
+    mass_free = np.all(m == 0, axis=(0, 1)) & np.all(m == 0, axis=(0, 2))
+    im, il = np.nonzero(~mass_free)[0], np.nonzero(mass_free)[0]
+    nm, nl = im.size, il.size
+    if nm == 0:
+        return None
+    ns, n_axle = 2 * nm + nl, ku.shape[-1]
+
+    def block(a: NDArray[np.float64], r: NDArray[np.intp],
+              cols: NDArray[np.intp]) -> NDArray[np.float64]:
+        return a[:, r[:, None], cols[None, :]]
+
+    a_mat = np.zeros((n_design, ns, ns))
+    b0 = np.zeros((n_design, ns, n_axle))
+    b1 = np.zeros((n_design, ns, n_axle))
+    a_mat[:, :nm, nm : 2 * nm] = np.eye(nm)
+    try:
+        with np.errstate(all="ignore"):
+            minv = np.linalg.inv(block(m, im, im))
+            rm = np.concatenate([-block(k, im, im), -block(c, im, im), -block(k, im, il)],
+                                axis=2)
+            bm0, bm1 = ku[:, im], cu[:, im]
+            if nl:
+                # q_l' = C_ll^-1 (K_ul u + C_ul u' - K_lm q_m - C_lm q_m' - K_ll q_l)
+                clinv = np.linalg.inv(block(c, il, il))
+                ql = clinv @ np.concatenate(
+                    [-block(k, il, im), -block(c, il, im), -block(k, il, il)], axis=2)
+                a_mat[:, 2 * nm :] = ql
+                b0[:, 2 * nm :] = clinv @ ku[:, il]
+                b1[:, 2 * nm :] = clinv @ cu[:, il]
+                cml = block(c, im, il)
+                rm = rm - cml @ ql
+                bm0 = bm0 - cml @ b0[:, 2 * nm :]
+                bm1 = bm1 - cml @ b1[:, 2 * nm :]
+            a_mat[:, nm : 2 * nm] = minv @ rm
+            b0[:, nm : 2 * nm] = minv @ bm0
+            b1[:, nm : 2 * nm] = minv @ bm1
+    except np.linalg.LinAlgError:
+        return None
+    return a_mat, b0, b1, im, il
+
+
+def pole_residue(model: LinearModel, rows: NDArray[np.float64]) -> PoleResidue | None:
+    """The pole-residue form of the axle transfer functions of ``model`` at ``rows``.
+
+    The model is written as a first-order system in ``(q_m, q_m', q_l)`` (``q_m`` the
+    coordinates with inertia, ``q_l`` the massless nodes of Maxwell elements, whose
+    equations ``C_ll q_l' + ... = ...`` are solved for ``q_l'``), ``x' = A x + B_0 u +
+    B_1 u'``, and ``A`` is diagonalised: ``A = V diag(lambda) V^-1``. Then ``T(s) = C B_1
+    + sum_r (C V)_r (V^-1 (B_0 + A B_1))_r / (s - lambda_r)``.
+
+    Parameters
+    ----------
+    model : LinearModel
+        Any batch shape (flattened to ``D`` designs).
+    rows : ndarray, shape (n_out, n)
+        Output rows [m per coordinate].
+
+    Returns
+    -------
+    PoleResidue or None
+        ``None`` where the form does not exist or is not trustworthy: a massless node
+        without damping, a singular mass or eigenvector matrix, or an eigenvector matrix
+        with a condition number above 1e8 (near-defective eigenvalues, such as a mode
+        damped at almost exactly its critical damping).
+    """
+    n_design, k, m, c, ku, cu = _flat_matrices(model)
+    n_axle = ku.shape[-1]
+    diag = np.diagonal(m, axis1=1, axis2=2)
+    if np.count_nonzero(m) == np.count_nonzero(diag) and np.all(diag > 0):
+        # the common case: a diagonal mass matrix, no massless node
+        nm, nl, ns = m.shape[-1], 0, 2 * m.shape[-1]
+        inv_m = 1.0 / diag[:, :, None]
+        a_mat = np.zeros((n_design, ns, ns))
+        a_mat[:, :nm, nm:] = np.eye(nm)
+        np.multiply(k, -inv_m, out=a_mat[:, nm:, :nm])
+        np.multiply(c, -inv_m, out=a_mat[:, nm:, nm:])
+        b0 = np.zeros((n_design, ns, n_axle))
+        b1 = np.zeros((n_design, ns, n_axle))
+        np.multiply(ku, inv_m, out=b0[:, nm:])
+        np.multiply(cu, inv_m, out=b1[:, nm:])
+        im, il = np.arange(nm), np.arange(0)
+    else:
+        first = _first_order(k, m, c, ku, cu)
+        if first is None:
+            return None
+        a_mat, b0, b1, im, il = first
+        nm, nl, ns = im.size, il.size, a_mat.shape[-1]
+    if not np.all(np.isfinite(a_mat)):
+        return None
+    try:
+        lam, vec = np.linalg.eig(a_mat)
+        vinv = np.linalg.inv(vec)
+    except np.linalg.LinAlgError:
+        return None
+    cond = np.abs(vec).sum(axis=1).max(axis=1) * np.abs(vinv).sum(axis=1).max(axis=1)
+    if not np.all(cond <= _MODAL_MAX_COND):  # also NaN
+        return None
+    bt = vinv @ (b0 + a_mat @ b1)  # (D, ns, A)
+    # the output rows on (q_m, q_m', q_l)
+    cv = rows[:, im] @ vec[:, :nm]  # (D, O, ns)
+    direct = np.zeros((n_design, rows.shape[0], n_axle), dtype=complex)
+    if nl:
+        cv += rows[:, il] @ vec[:, 2 * nm :]
+        direct += rows[:, il] @ b1[:, 2 * nm :]
+    res = cv.transpose(0, 2, 1)[:, :, :, None] * bt[:, :, None, :]  # (D, ns, O, A)
+    return PoleResidue(poles=np.asarray(lam, dtype=complex),
+                       residues=res.reshape(n_design, ns, -1),
+                       direct=direct.reshape(n_design, -1), n_out=rows.shape[0],
+                       n_axle=n_axle, condition=cond)
+
+
+def modal_transfer(
+    model: LinearModel, rows: NDArray[np.float64], omega: NDArray[np.float64],
+    check: NDArray[np.intp] | None = None, out: NDArray[np.complex128] | None = None,
+    rtol: float = MODAL_RTOL,
+) -> tuple[NDArray[np.complex128], float] | None:
+    """:func:`axle_transfer` from the pole-residue form (:func:`pole_residue`), checked.
+
+    The sum over the poles cancels where the transfer functions fall faster than
+    ``1 / omega``, so it loses accuracy far above the natural frequencies; the result is
+    compared with pivoted dense solves (``numpy.linalg.solve``) at the frequencies
+    ``omega[check]`` (default: eight spread over the sorted ``omega``, the highest
+    included) and refused above ``rtol``.
+
+    Parameters
+    ----------
+    model : LinearModel
+        Any batch shape (flattened to ``D`` designs).
+    rows : ndarray, shape (n_out, n)
+        Output rows [m per coordinate].
+    omega : ndarray, shape (n_f,)
+        Angular frequency [rad/s].
+    check : ndarray of int, optional
+        Indices into ``omega`` of the check frequencies.
+    out : ndarray, optional
+        Where to write ``T``, ``D * n_f * n_out * n_axle`` values.
+    rtol : float
+        The largest deviation accepted (default :data:`MODAL_RTOL`).
+
+    Returns
+    -------
+    (T, deviation) or None
+        ``T`` shape ``(D, n_f, n_out, n_axle)`` [m/m]; ``deviation`` the largest relative
+        deviation at the check frequencies (relative to the largest transfer function of
+        each output at that frequency). ``None`` where :func:`pole_residue` gives no form
+        or the deviation exceeds ``rtol``.
+    """
+    w = np.atleast_1d(np.asarray(omega, dtype=float))
+    pr = pole_residue(model, rows)
+    if pr is None:
+        return None
+    if check is None:
+        order = np.argsort(w)
+        check = order[np.unique(np.linspace(0, w.size - 1, _MODAL_CHECKS).round().astype(int))]
+    t = evaluate_pole_residue(pr, w, out)
+    deviation = _check_transfer(model, rows, w[check], t[:, check])
+    if not deviation <= rtol:
+        return None
+    return t, deviation
+
+
+def evaluate_pole_residue(pr: PoleResidue, omega: NDArray[np.float64],
+                          out: NDArray[np.complex128] | None = None
+                          ) -> NDArray[np.complex128]:
+    """``T`` of a :class:`PoleResidue` at ``omega``.
+
+    Parameters
+    ----------
+    pr : PoleResidue
+        The transfer functions of ``D`` designs.
+    omega : ndarray, shape (n_f,)
+        Angular frequency [rad/s].
+    out : ndarray, optional
+        Where to write the result, shape ``(D, n_f, n_out * n_axle)``.
+
+    Returns
+    -------
+    ndarray, shape (D, n_f, n_out, n_axle)
+        [m/m].
+    """
+    n_design, ns = pr.poles.shape
+    p = scratch("poles", (n_design, omega.size, ns))
+    np.subtract((1j * omega)[None, :, None], pr.poles[:, None, :], out=p)
+    np.reciprocal(p, out=p)
+    shape = (n_design, omega.size, pr.residues.shape[-1])
+    t = np.empty(shape, dtype=complex) if out is None else out.reshape(shape)
+    # products of at most _BLAS_ROWS rows: a multi-threaded BLAS would hand larger ones
+    # to threads that, on a loaded machine, wait milliseconds for a processor
+    for i in range(0, omega.size, _BLAS_ROWS):
+        np.matmul(p[:, i : i + _BLAS_ROWS], pr.residues, out=t[:, i : i + _BLAS_ROWS])
+    if np.any(pr.direct != 0):
+        t += pr.direct[:, None, :]
+    return t.reshape(n_design, omega.size, pr.n_out, pr.n_axle)
+
+
+def _check_transfer(model: LinearModel, rows: NDArray[np.float64], w: NDArray[np.float64],
+                    t: NDArray[np.complex128]) -> float:
+    """Largest relative deviation of ``t`` ``(D, n_c, O, A)`` from pivoted dense solves at
+    ``w`` [rad/s]."""
+    _, k, m, c, ku, cu = _flat_matrices(model)
+    wc = w[None, :, None, None]
+    z = k[:, None] - wc**2 * m[:, None] + 1j * wc * c[:, None]
+    r = ku[:, None] + 1j * wc * cu[:, None]
+    with np.errstate(all="ignore"):
+        ref = np.einsum("on,dcna->dcoa", rows, np.linalg.solve(z, r))
+    scale = np.abs(ref).max(axis=3, keepdims=True)
+    floor = 1e-12 * scale.max(axis=1, keepdims=True)
+    dev = np.abs(t - ref) / np.maximum(np.maximum(scale, floor), 1e-300)
+    return float(np.max(dev)) if np.all(np.isfinite(dev)) else math.inf
 
 
 _Matrices = tuple[int, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
@@ -333,6 +671,11 @@ _Matrices = tuple[int, NDArray[np.float64], NDArray[np.float64], NDArray[np.floa
 
 def _flat_matrices(model: LinearModel) -> _Matrices:
     """``(n_design, K, M, C, K_u, C_u)`` with the batch flattened to one leading axis."""
+    arrays = (model.stiffness, model.mass, model.damping, model.input_stiffness,
+              model.input_damping)
+    if all(a.ndim == 2 for a in arrays):  # one design: views
+        k, m, c, ku, cu = (a[None] for a in arrays)
+        return 1, k, m, c, ku, cu
     batch = model.batch_shape
     n_design = int(np.prod(batch)) if batch else 1
 
@@ -360,16 +703,13 @@ def _dynamic_stiffness(
 ) -> dict[tuple[int, int], NDArray[np.complex128]]:
     """Structural non-zeros of ``K - omega^2 M + i omega C``, each flattened over
     (design, frequency)."""
-    has_k, has_m, has_c = (np.any(a != 0, axis=0) for a in (k, m, c))
-    w2 = (w**2)[None, :]
-    z = {}
-    for i, j in zip(*np.nonzero(has_k | has_m | has_c), strict=True):
-        e = np.empty((k.shape[0], w.size), dtype=complex)
-        re = k[:, i, j, None] - w2 * m[:, i, j, None] if has_m[i, j] else k[:, i, j, None]
-        e.real = re
-        e.imag = w[None, :] * c[:, i, j, None] if has_c[i, j] else 0.0
-        z[(int(i), int(j))] = e.ravel()
-    return z
+    nz = np.any(k != 0, axis=0) | np.any(m != 0, axis=0) | np.any(c != 0, axis=0)
+    ii, jj = np.nonzero(nz)
+    e = np.empty((ii.size, k.shape[0], w.size), dtype=complex)
+    e.real = k[:, ii, jj].T[..., None] - m[:, ii, jj].T[..., None] * (w**2)
+    e.imag = c[:, ii, jj].T[..., None] * w
+    flat = e.reshape(ii.size, -1)
+    return {(int(i), int(j)): flat[q] for q, (i, j) in enumerate(zip(ii, jj, strict=True))}
 
 
 @dataclass(frozen=True, repr=False)

@@ -38,7 +38,9 @@ __all__ = [
 import dataclasses
 import functools
 import math
+import threading
 import warnings
+from collections import OrderedDict
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -59,12 +61,15 @@ from .errors import (
 )
 from .model import LinearModel, _ResultMixin, build_model
 from .response import (
+    MODAL_RTOL,
     _flat_matrices,
     axle_inputs,
+    axle_transfer_rows,
     check_filtering,
     check_positions,
+    modal_transfer,
     output_rows,
-    transfer_inputs,
+    scratch,
 )
 from .track import TrackSpectrum, paper_track
 from .vehicle import Vehicle
@@ -407,25 +412,6 @@ def _cached_nodes(
     return nodes, weights
 
 
-@functools.lru_cache(maxsize=32)
-def _node_inputs(
-    f_lo: float, f_hi: float, max_width: float, level: int, speed: float,
-    axle_positions: tuple[float, ...], filtering: str,
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
-           NDArray[np.complex128]]:
-    """Nodes [Hz], ``2 w omega^4`` (the track-independent part of the weights), ``omega``
-    and the axle inputs of :func:`mean_square`, kept per arguments (read-only)."""
-    small = node_count(f_lo, f_hi, max_width, level) <= _CACHE_MAX_NODES
-    f, wts = (_cached_nodes(f_lo, f_hi, max_width, level) if small
-              else _gauss_nodes(panel_edges(f_lo, f_hi, max_width, level)))
-    omega = 2 * np.pi * f
-    base = 2.0 * wts * omega**4  # (1/pi)*2pi
-    u = axle_inputs(omega, speed, np.asarray(axle_positions), filtering)
-    for a in (omega, base, u):
-        a.flags.writeable = False
-    return f, base, omega, u
-
-
 def panel_edges(
     f_lo: float,
     f_hi: float,
@@ -491,6 +477,286 @@ def filter_period(speed: float, axle_positions: NDArray[np.float64]) -> float:
     return speed / span if span > 0 else math.inf
 
 
+# -- Filon quadrature of the mean squares ---------------------------------------------------
+#
+# ``|H|^2`` at the output of a design is a sum over pairs of axles ``(a, b)`` of
+# ``T_a conj(T_b) exp(i omega (x_a - x_b) / V)``: the axle transfer functions ``T_a`` carry
+# the resonances and are smooth elsewhere; the phase factors are the geometric filter,
+# oscillatory with periods ``V / (x_a - x_b)`` in frequency. On each panel the products
+# ``T_a conj(T_b)`` are taken by their degree-7 interpolant on the panel's 8 Gauss-Legendre
+# nodes, and that interpolant is integrated exactly against ``2 omega^4 G(omega)
+# exp(i omega Delta / V)`` (Filon-type weights, built with 16-point Gauss-Legendre on
+# sub-intervals of at most one period of the fastest phase factor). The nodes need follow
+# the resonances only: panels of ``max(0.04 f, 0.02 Hz) / 2**level``.
+
+#: Widest panel [Hz]: none, the panels carry the transfer functions, not the filter (a
+#: resonance of damping ratio zeta is as wide, relative to its frequency, at any frequency).
+_FILON_MAX_WIDTH = math.inf
+#: First level of :func:`converged_mean_square` (panels 4 times those of level 0).
+_START_LEVEL = -2
+#: Gauss-Legendre nodes per sub-interval of the weights, and the longest sub-interval in
+#: periods of the fastest phase factor.
+_SUB_ORDER = 16
+_SUB_CYCLES = 1.0
+#: Relative rounding of the quadrature (products, sums): the smallest error reported.
+_ROUNDING = 64 * float(np.finfo(float).eps)
+#: Filon rules kept (per band limits, level, speed and axle spacings): about 0.1 MB each at
+#: the levels one design needs.
+_RULE_CACHE_SIZE = 32
+_SUB_X, _SUB_W = np.polynomial.legendre.leggauss(_SUB_ORDER)
+#: ``legvander(t, 7) @ _TO_LAGRANGE``: the Lagrange basis of the 8 Gauss nodes at ``t``.
+_TO_LAGRANGE = np.linalg.inv(np.polynomial.legendre.legvander(_LEGENDRE[0], _GAUSS_ORDER - 1))
+
+
+@dataclass(frozen=True)
+class _Rule:
+    """A Filon rule on one level (read-only arrays).
+
+    ``hermitian[f]`` is the Hermitian matrix of weights of node ``f``: ``sum_f T(f)
+    hermitian[f] T(f)^H`` is the mean square of an output whose axle transfer functions
+    at the nodes are ``T(f)`` (a row over the axles). For the geometric filter its entry
+    ``(a, b)`` integrates the Lagrange basis function of the node against ``2 omega^4
+    G(omega) exp(i omega (x_a - x_b) / V)``; for the other filtering modes against ``2
+    omega^4 G(omega) u_a conj(u_b)``. ``sub_psd`` is the track PSD at the sub-nodes
+    ``sub_omega`` that the weights were built with (a rule is reused only for the same
+    values).
+    """
+
+    f: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    hermitian: NDArray[np.complex128]
+    sub_omega: NDArray[np.float64]
+    sub_psd: NDArray[np.float64]
+
+
+_RULES: OrderedDict[tuple[Any, ...], _Rule] = OrderedDict()
+_RULES_LOCK = threading.Lock()
+
+
+@functools.lru_cache(maxsize=16)
+def _sub_basis(n_sub: int) -> tuple[NDArray[np.float64], NDArray[np.float64],
+                                     NDArray[np.float64]]:
+    """Sub-nodes ``t`` and weights on ``[-1, 1]`` cut in ``n_sub`` equal sub-intervals of
+    :data:`_SUB_ORDER` Gauss-Legendre nodes, and the Lagrange basis of the panel's 8 nodes
+    there, ``(n_sub * _SUB_ORDER, 8)``."""
+    j = np.arange(n_sub)[:, None]
+    t = (-1.0 + (2 * j + 1 + _SUB_X[None, :]) / n_sub).ravel()
+    w = np.tile(_SUB_W / n_sub, n_sub)
+    basis = np.polynomial.legendre.legvander(t, _GAUSS_ORDER - 1) @ _TO_LAGRANGE
+    for a in (t, w, basis):
+        a.flags.writeable = False
+    return t, w, basis
+
+
+def _build_rule(f_lo: float, f_hi: float, level: int, speed: float,
+                axles: tuple[float, ...], filtering: str, track: TrackSpectrum) -> _Rule:
+    """The Filon rule of :func:`_filon_rule`, built."""
+    edges = panel_edges(f_lo, f_hi, _FILON_MAX_WIDTH, level)
+    half = 0.5 * np.diff(edges)
+    mid = edges[:-1] + half
+    f = (mid[:, None] + half[:, None] * _LEGENDRE[0][None, :]).ravel()
+    x_a = np.asarray(axles, dtype=float)
+    spacing = np.round(np.subtract.outer(x_a, x_a), 9)
+    keys = (sorted({float(d) for d in spacing.ravel() if d > 0})
+            if filtering == "geometric" else [])
+    span = max(keys, default=0.0)
+    # sub-intervals per panel: at most _SUB_CYCLES periods of the fastest phase factor
+    n_sub = np.maximum(1, np.ceil(2 * half * span / speed / _SUB_CYCLES)).astype(int)
+    weights = np.zeros((1 + len(keys), mid.size, _GAUSS_ORDER), dtype=complex)
+    sub_omega, sub_psd = [], []
+    for q in np.unique(n_sub):
+        sel = np.nonzero(n_sub == q)[0]
+        t, w, basis = _sub_basis(int(q))
+        om = 2 * np.pi * (mid[sel, None] + half[sel, None] * t[None, :])  # (p, s)
+        g = np.asarray(track.psd_angular_frequency(om.ravel(), speed), dtype=float)
+        sub_omega.append(om.ravel())
+        sub_psd.append(g)
+        # (1/pi) int ... domega = 2 int ... df
+        base = 2.0 * (half[sel, None] * w[None, :]) * om**4 * g.reshape(om.shape)
+        weights[0, sel] = base @ basis
+        for k, d in enumerate(keys, start=1):
+            theta = om * (d / speed)
+            phase = np.empty(om.shape, dtype=complex)
+            phase.real = np.cos(theta)
+            phase.imag = np.sin(theta)
+            weights[k, sel] = (base * phase) @ basis
+    weights = weights.reshape(1 + len(keys), -1)
+    n_axle = x_a.size
+    if filtering == "geometric":
+        herm = np.empty((f.size, n_axle, n_axle), dtype=complex)
+        for a in range(n_axle):
+            for b in range(n_axle):
+                d = float(spacing[a, b])
+                if d > 0:
+                    herm[:, a, b] = weights[1 + keys.index(d)]
+                elif d < 0:
+                    herm[:, a, b] = np.conj(weights[1 + keys.index(-d)])
+                else:
+                    herm[:, a, b] = weights[0]
+    else:
+        u = axle_inputs(2 * np.pi * f, speed, x_a, filtering)  # speed-independent
+        herm = weights[0][:, None, None] * u[:, :, None] * np.conj(u[:, None, :])
+    rule = _Rule(f=f, omega=2 * np.pi * f, hermitian=herm,
+                 sub_omega=np.concatenate(sub_omega), sub_psd=np.concatenate(sub_psd))
+    for arr in (rule.f, rule.omega, rule.hermitian, rule.sub_omega, rule.sub_psd):
+        arr.flags.writeable = False
+    return rule
+
+
+def _filon_rule(f_lo: float, f_hi: float, level: int, speed: float,
+                axles: tuple[float, ...], filtering: str, track: TrackSpectrum) -> _Rule:
+    """The Filon rule of a band ``[f_lo, f_hi]`` [Hz] on ``level`` at speed ``speed``
+    [m/s] for the axles at ``axles`` [m], the filtering mode ``filtering`` and the track
+    ``track``; kept per (band, level, speed, axles, filtering) and reused while the
+    track's PSD at its sub-nodes is the same (so that it never changes a result)."""
+    key = (float(f_lo), float(f_hi), int(level), float(speed), axles, filtering)
+    with _RULES_LOCK:
+        rule = _RULES.get(key)
+    if rule is not None:
+        g = np.asarray(track.psd_angular_frequency(rule.sub_omega, speed), dtype=float)
+        if np.array_equal(g, rule.sub_psd):
+            with _RULES_LOCK:
+                if key in _RULES:
+                    _RULES.move_to_end(key)
+            return rule
+    rule = _build_rule(*key, track)
+    if rule.f.size <= _CACHE_MAX_NODES:
+        with _RULES_LOCK:
+            _RULES[key] = rule
+            while len(_RULES) > _RULE_CACHE_SIZE:
+                _RULES.popitem(last=False)
+    return rule
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """The rules of several levels side by side (read-only arrays): all their nodes
+    ``omega``, level ``i`` at ``omega[starts[i]:starts[i + 1]]``, the check nodes of the
+    transfer functions (spread over the finest level, its highest included) and the
+    sub-nodes and track PSD of every rule (for the reuse test of :func:`_filon_rule`)."""
+
+    rules: tuple[_Rule, ...]
+    omega: NDArray[np.float64]
+    starts: tuple[int, ...]
+    check: NDArray[np.intp]
+    sub_omega: NDArray[np.float64]
+    sub_psd: NDArray[np.float64]
+
+
+_PLANS: OrderedDict[tuple[Any, ...], _Plan] = OrderedDict()
+_PLAN_CACHE_SIZE = 16
+
+
+def _plan(limits: tuple[float, float], levels: Sequence[int], speed: float,
+          axles: tuple[float, ...], filtering: str, track: TrackSpectrum) -> _Plan:
+    """The :class:`_Plan` of ``levels``, kept like the rules of :func:`_filon_rule` (one
+    evaluation of the track PSD tests the reuse of all of them)."""
+    key = (float(limits[0]), float(limits[1]), tuple(int(lv) for lv in levels),
+           float(speed), axles, filtering)
+    with _RULES_LOCK:
+        plan = _PLANS.get(key)
+    if plan is not None:
+        g = np.asarray(track.psd_angular_frequency(plan.sub_omega, speed), dtype=float)
+        if np.array_equal(g, plan.sub_psd):
+            with _RULES_LOCK:
+                if key in _PLANS:
+                    _PLANS.move_to_end(key)
+            return plan
+    rules = tuple(_filon_rule(key[0], key[1], lv, key[3], axles, filtering, track)
+                  for lv in key[2])
+    starts = tuple(int(s) for s in np.cumsum([0] + [r.f.size for r in rules]))
+    last = rules[-1].f.size
+    check = starts[-2] + np.unique(np.linspace(0, last - 1, 8).round().astype(np.intp))
+    if len(rules) == 1:
+        omega, sub_omega, sub_psd = rules[0].omega, rules[0].sub_omega, rules[0].sub_psd
+    else:
+        omega = np.concatenate([r.omega for r in rules])
+        sub_omega = np.concatenate([r.sub_omega for r in rules])
+        sub_psd = np.concatenate([r.sub_psd for r in rules])
+    plan = _Plan(rules=rules, omega=omega, starts=starts, check=check, sub_omega=sub_omega,
+                 sub_psd=sub_psd)
+    for arr in (omega, check, sub_omega, sub_psd):
+        arr.flags.writeable = False
+    if omega.size <= _CACHE_MAX_NODES:
+        with _RULES_LOCK:
+            _PLANS[key] = plan
+            while len(_PLANS) > _PLAN_CACHE_SIZE:
+                _PLANS.popitem(last=False)
+    return plan
+
+
+def _check_levels(limits: tuple[float, float], levels: Sequence[int], n_design: int,
+                  n_dof: int) -> None:
+    for level in levels:
+        _check_quadrature_work(node_count(limits[0], limits[1], _FILON_MAX_WIDTH, level),
+                               n_design, n_dof)
+
+
+def _axle_transfer(model: LinearModel, rows: NDArray[np.float64], omega: NDArray[np.float64],
+                   check: NDArray[np.intp], modal_rtol: float
+                   ) -> tuple[NDArray[np.complex128], float]:
+    """``T[d, f, o, a]`` and the relative deviation of the pole-residue form at the check
+    nodes (:func:`railride.response.modal_transfer`), or, where that form is refused, by
+    the sparse elimination (deviation 0)."""
+    n_design = int(np.prod(model.batch_shape)) if model.batch_shape else 1
+    out = scratch("transfer", (n_design, omega.size, rows.shape[0] * model.axle_positions.size))
+    modal = modal_transfer(model, rows, omega, check, out=out, rtol=modal_rtol)
+    if modal is not None:
+        return modal
+    return axle_transfer_rows(model, rows, omega).transpose(2, 3, 0, 1), 0.0
+
+
+def _filon_mean_squares(
+    model: LinearModel,
+    rows: NDArray[np.float64],
+    speed: float,
+    limits: tuple[float, float],
+    track: TrackSpectrum,
+    filtering: str,
+    levels: Sequence[int],
+    weighting: Weighting | None = None,
+    max_chunk: int = 400_000,
+    rtol: float | None = None,
+) -> tuple[list[NDArray[np.float64]], list[int], float]:
+    """Mean squares ``(1/pi) int omega^4 G |W|^2 |H|^2 domega`` [(m/s^2)^2], shape
+    ``(*B, n_out)``, on each of ``levels`` (the transfer functions at all their nodes at
+    once), the node count of each, and the largest relative deviation of the transfer
+    functions from pivoted dense solves at the check nodes. The pole-residue form of
+    the transfer functions is used where it deviates from those solves by at most
+    ``1e-3 rtol`` (and :data:`railride.response.MODAL_RTOL`), the sparse elimination
+    elsewhere."""
+    batch = model.batch_shape
+    n_design = int(np.prod(batch)) if batch else 1
+    _check_levels(limits, levels, n_design, len(model.dof_names))
+    axles = tuple(float(x) for x in model.axle_positions)
+    plan = _plan(limits, levels, speed, axles, filtering, track)
+    omega, starts = plan.omega, plan.starts
+    n_f = omega.size
+    w2 = None
+    if weighting is not None:
+        w2 = np.abs(np.asarray(weighting(omega / (2 * np.pi)))) ** 2
+    modal_rtol = MODAL_RTOL if rtol is None else min(MODAL_RTOL, 1e-3 * rtol)
+    flat = model if len(batch) <= 1 else _flatten(model, n_design)
+    out = np.empty((n_design, rows.shape[0], len(levels)))
+    deviation = 0.0
+    per = max(1, max_chunk // (4 * max(n_f, 1)))
+    for d0 in range(0, n_design, per):
+        sub = flat if per >= n_design else _slice(flat, d0, min(d0 + per, n_design))
+        t, dev = _axle_transfer(sub, rows, omega, plan.check, modal_rtol)  # (D, F, O, A)
+        deviation = max(deviation, dev)
+        for i, r in enumerate(plan.rules):
+            sl = slice(int(starts[i]), int(starts[i + 1]))
+            ti = t[:, sl]
+            y = np.matmul(ti, r.hermitian, out=scratch("quadratic", ti.shape))
+            if w2 is not None:
+                y *= w2[sl, None, None]
+            ms = (np.einsum("dfoa,dfoa->do", y.real, ti.real)
+                  + np.einsum("dfoa,dfoa->do", y.imag, ti.imag))
+            out[d0 : d0 + ms.shape[0], :, i] = ms
+    values = [out[..., i].reshape((*batch, rows.shape[0])) for i in range(len(levels))]
+    return values, [r.f.size for r in plan.rules], deviation
+
+
 def mean_square(
     model: LinearModel,
     rows: NDArray[np.float64],
@@ -502,41 +768,43 @@ def mean_square(
     max_chunk: int = 400_000,
     weighting: Weighting | None = None,
 ) -> tuple[NDArray[np.float64], int]:
-    """``(1/pi) int omega^4 G |W|^2 |H|^2 domega`` over ``limits`` [Hz] on quadrature ``level``.
+    """``(1/pi) int omega^4 G |W|^2 |H|^2 domega`` over ``limits`` on quadrature ``level``.
 
-    ``weighting`` is a frequency weighting ``W(f)`` (f in Hz, complex or real), or ``None``
-    for ``W = 1``. Returns the mean squares, shape ``(*B, n_out)`` [(m/s^2)^2], and the
-    node count.
+    Filon quadrature (the comment above :data:`_FILON_MAX_WIDTH`): panels of
+    ``max(0.04 f, 0.02 Hz) / 2**level`` with 8 nodes each.
+
+    Parameters
+    ----------
+    model : LinearModel
+        One design or a batch (batch shape ``B``).
+    rows : ndarray, shape (n_out, n)
+        Output rows (:func:`railride.response.output_rows`) [m per coordinate].
+    speed : float
+        Speed [m/s].
+    limits : tuple of float
+        The band ``(f_lo, f_hi)`` [Hz].
+    track : TrackSpectrum
+        The track irregularity spectrum.
+    filtering : {"geometric", "none", "in-phase"}
+        The filtering mode.
+    level : int
+        Quadrature level (each level halves the panels; may be negative).
+    max_chunk : int
+        Designs are processed in chunks of about ``max_chunk / n_nodes``.
+    weighting : callable, optional
+        A frequency weighting ``W(f)`` (f in Hz, complex or real); ``None`` for ``W = 1``.
+
+    Returns
+    -------
+    ms : ndarray, shape (*B, n_out)
+        Mean squares [(m/s^2)^2].
+    n_nodes : int
+        Quadrature nodes.
     """
-    period = filter_period(speed, model.axle_positions) if filtering == "geometric" else math.inf
-    max_width = _NO_FILTER_MAX_WIDTH if math.isinf(period) else min(0.25 * period, 1.0)
-    batch = model.batch_shape
-    n_design = int(np.prod(batch)) if batch else 1
-    n_nodes = node_count(limits[0], limits[1], max_width, level)
-    _check_quadrature_work(n_nodes, n_design, len(model.dof_names))
-    # kept for reuse only where small: a wide band at a fine level is built each time
-    inputs = _node_inputs if n_nodes <= _CACHE_MAX_NODES else _node_inputs.__wrapped__
-    f, base, omega, u = inputs(float(limits[0]), float(limits[1]), float(max_width),
-                               int(level), float(speed),
-                               tuple(float(x) for x in model.axle_positions), filtering)
-    weight = base * track.psd_angular_frequency(omega, speed)
-    if weighting is not None:
-        weight = weight * np.abs(np.asarray(weighting(f))) ** 2
-    flat = model if len(batch) == 1 else _flatten(model, n_design)
-    out = np.empty((n_design, rows.shape[0]))
-    per = max(1, max_chunk // max(f.size, 1))
-    for i0 in range(0, n_design, per):
-        sub = flat if per >= n_design else _slice(flat, i0, min(i0 + per, n_design))
-        # frequency chunks keep the (designs x frequency x n x n) arrays bounded
-        acc = np.zeros((sub.batch_shape[0] if sub.batch_shape else 1, rows.shape[0]))
-        step = max(1, max_chunk // acc.shape[0])
-        for j0 in range(0, f.size, step):
-            sl = slice(j0, j0 + step)
-            h = transfer_inputs(sub, rows, omega[sl], u[sl])
-            h = h.reshape(acc.shape[0], -1, rows.shape[0])
-            acc += np.einsum("f,dfo->do", weight[sl], h.real**2 + h.imag**2)
-        out[i0 : i0 + acc.shape[0]] = acc
-    return out.reshape((*batch, rows.shape[0])), int(f.size)
+    values, counts, _ = _filon_mean_squares(model, rows, speed, limits, track, filtering,
+                                            [level], weighting=weighting,
+                                            max_chunk=max_chunk)
+    return values[0], counts[0]
 
 
 def _flatten(model: LinearModel, n_design: int) -> LinearModel:
@@ -557,6 +825,14 @@ def _slice(model: LinearModel, i0: int, i1: int) -> LinearModel:
     )
 
 
+def _not_finite() -> NonFiniteResultError:
+    return NonFiniteResultError(
+        "the RMS integral is not finite: the model or an input is outside the range "
+        "where the arithmetic holds (check the magnitudes of masses, stiffnesses and "
+        "damping)"
+    )
+
+
 def converged_mean_square(
     model: LinearModel,
     rows: NDArray[np.float64],
@@ -566,15 +842,51 @@ def converged_mean_square(
     filtering: str,
     rtol: float = 1e-8,
     max_level: int = 7,
-    start_level: int = 0,
+    start_level: int = _START_LEVEL,
     weighting: Weighting | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], int, int, bool]:
     """Mean square on successively halved panels until the RMS changes by < ``rtol``.
 
-    Returns ``(mean_square, rms_error, level, n_nodes, converged)``; ``rms_error``
-    [m/s^2] is the
-    change of the RMS at the last halving (an upper estimate of the error of the
-    coarser result; the returned finer result is more accurate).
+    The Filon quadrature of :func:`mean_square` on levels ``start_level`` and
+    ``start_level + 1`` (one elimination for both), then on one more level at a time.
+
+    Parameters
+    ----------
+    model : LinearModel
+        One design or a batch (batch shape ``B``).
+    rows : ndarray, shape (n_out, n)
+        Output rows [m per coordinate].
+    speed : float
+        Speed [m/s].
+    limits : tuple of float
+        The band ``(f_lo, f_hi)`` [Hz].
+    track : TrackSpectrum
+        The track irregularity spectrum.
+    filtering : {"geometric", "none", "in-phase"}
+        The filtering mode.
+    rtol : float
+        Relative tolerance on every RMS.
+    max_level : int
+        Finest level.
+    start_level : int
+        Coarsest level (default -2: panels of 16 % of the frequency, at least 0.08 Hz).
+    weighting : callable, optional
+        A frequency weighting ``W(f)`` (f in Hz); ``None`` for ``W = 1``.
+
+    Returns
+    -------
+    mean_square : ndarray, shape (*B, n_out)
+        On the finest level computed [(m/s^2)^2].
+    rms_error : ndarray, shape (*B, n_out)
+        The change of the RMS at the last halving [m/s^2] (an upper estimate of the error
+        of the coarser result; the returned finer result is more accurate), at least the
+        rounding of the sums (``64 eps`` of the RMS).
+    level : int
+        The level of ``mean_square``.
+    n_nodes : int
+        Its node count.
+    converged : bool
+        Whether ``rtol`` was met.
 
     Where the panels cannot be halved further (``max_level``, or the work limits of
     :func:`railride.errors.check_work`) before the tolerance is met, a
@@ -582,32 +894,49 @@ def converged_mean_square(
     ``converged`` is ``False``; where the work limits stopped the halving, ``rms_error`` is
     the value itself (no estimate).
     """
-    prev, _ = mean_square(
-        model, rows, speed, limits, track, filtering, start_level, weighting=weighting
-    )
+    batch = model.batch_shape
+    n_design = int(np.prod(batch)) if batch else 1
+    n_dof = len(model.dof_names)
+    _check_levels(limits, [start_level], n_design, n_dof)  # refused: the caller is told
+    levels = [start_level, start_level + 1]
+    try:
+        _check_levels(limits, levels[1:], n_design, n_dof)
+    except WorkLimitError:
+        levels = levels[:1]  # the halving below stops at the work limits
+    values, counts, deviation = _filon_mean_squares(model, rows, speed, limits, track,
+                                                    filtering, levels, weighting=weighting,
+                                                    rtol=rtol)
+    prev = values[0]
     if not np.all(np.isfinite(prev)):
-        raise NonFiniteResultError(
-            "the RMS integral is not finite: the model or an input is outside the range "
-            "where the arithmetic holds (check the magnitudes of masses, stiffnesses and "
-            "damping)"
-        )
+        raise _not_finite()
+    pending = list(zip(values[1:], counts[1:], strict=True))
     level = start_level
     while True:
+        if pending:
+            cur, n = pending.pop(0)
+        else:
+            try:
+                more, n_more, dev = _filon_mean_squares(model, rows, speed, limits, track,
+                                                        filtering, [level + 1],
+                                                        weighting=weighting, rtol=rtol)
+                deviation = max(deviation, dev)
+            except WorkLimitError:
+                _warn_not_converged(prev, None, rtol, level, limits, "the work limits")
+                return prev, np.sqrt(prev), level, 0, False
+            cur, n = more[0], n_more[0]
         level += 1
-        try:
-            cur, n = mean_square(
-                model, rows, speed, limits, track, filtering, level, weighting=weighting
-            )
-        except WorkLimitError:
-            level -= 1
-            _warn_not_converged(prev, None, rtol, level, limits, "the work limits")
-            return prev, np.sqrt(prev), level, 0, False
-        err = np.abs(np.sqrt(cur) - np.sqrt(prev))
-        if np.all(err <= rtol * np.maximum(np.sqrt(cur), 1e-300)) or np.max(err) <= 1e-300:
-            return cur, err, level, n, True
+        if not np.all(np.isfinite(cur)):
+            raise _not_finite()
+        root = np.sqrt(cur)
+        err = np.abs(root - np.sqrt(prev))
+        # at least the rounding and the deviation of the transfer functions (each
+        # relative deviation delta of T moves the RMS by at most a few delta)
+        reported = np.maximum(err, (_ROUNDING + 32.0 * deviation) * root)
+        if np.all(err <= rtol * np.maximum(root, 1e-300)) or np.max(err) <= 1e-300:
+            return cur, reported, level, n, True
         if level >= max_level:
             _warn_not_converged(cur, err, rtol, level, limits, f"level {max_level}")
-            return cur, err, level, n, False
+            return cur, reported, level, n, False
         prev = cur
 
 
