@@ -1,12 +1,19 @@
 """Benchmark: the whole reproduction of the reference paper, and the RMS engine.
 
 Run with ``make bench`` (or ``.venv/bin/python bench/bench_paper.py``). Prints one JSON
-object: wall times of ``railride.reproduction.reproduce()`` (every curve behind Figures
-5-8 and every optimum; no figures drawn), of the band study, of the whole ``railride
-paper`` command (a new process each run: start-up, numbers, band study, comfort map and
-all figures; wall and processor time, medians), of ``railride.rms`` for one design, and
-the throughput of the batched RMS engine, with the machine it ran on. Results are
-recorded in docs/performance.md.
+object:
+
+* ``railride.reproduction.reproduce()`` (every curve behind Figures 5-8 and every
+  optimum; no figures drawn) and ``band_study()``: wall and processor time in this
+  process once warm (``*_seconds_*``, ``*_cpu_seconds_*``), and cold: the first call in a
+  new process, with the import of the package (``*_cold_*``);
+* the whole ``railride paper`` command (a new process each run: start-up, numbers, band
+  study, comfort map and all figures), and the same with ``--no-figures`` (the numbers
+  alone): wall and processor time of the process and its children, medians;
+* ``railride.rms`` for one design and the throughput of the batched RMS engine;
+* the machine, and its load average before and after.
+
+Results are recorded in docs/performance.md.
 """
 
 from __future__ import annotations
@@ -23,21 +30,39 @@ import time
 
 import numpy as np
 
+#: A new process: the import of railride.reproduction and the first reproduce() and
+#: band_study(), each timed in wall and processor time.
+_COLD = """
+import json, time
+w, c = time.perf_counter(), time.process_time()
+import railride.reproduction as r
+w1, c1 = time.perf_counter(), time.process_time()
+r.reproduce()
+w2, c2 = time.perf_counter(), time.process_time()
+r.band_study()
+w3, c3 = time.perf_counter(), time.process_time()
+print(json.dumps({"import": [w1 - w, c1 - c], "reproduce": [w2 - w1, c2 - c1],
+                  "band_study": [w3 - w2, c3 - c2]}))
+"""
 
-def _timed(fn, repeat: int) -> list[float]:
-    out = []
+
+def _timed(fn, repeat: int) -> tuple[list[float], list[float]]:
+    """Wall and processor times [s] of ``repeat`` calls of ``fn``."""
+    walls, cpus = [], []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
-        out.append(time.perf_counter() - t0)
-    return out
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    return walls, cpus
 
 
-def _command(repeat: int) -> tuple[list[float], list[float]]:
-    """Wall and processor times [s] of ``railride paper`` as a new process, each run."""
+def _command(repeat: int, *extra: str) -> tuple[list[float], list[float]]:
+    """Wall and processor times [s] of ``railride paper`` as a new process, each run
+    (processor time: the command and the processes it starts)."""
     walls, cpus = [], []
     with tempfile.TemporaryDirectory() as out:
-        cmd = [sys.executable, "-m", "railride.cli", "paper", "--out", out]
+        cmd = [sys.executable, "-m", "railride.cli", "paper", "--out", out, *extra]
         subprocess.run(cmd, check=True, capture_output=True)  # warm the file cache
         for _ in range(repeat):
             r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -49,7 +74,23 @@ def _command(repeat: int) -> tuple[list[float], list[float]]:
     return walls, cpus
 
 
+def _cold(repeat: int) -> dict[str, list[list[float]]]:
+    """``_COLD`` in ``repeat`` new processes: ``{step: [[wall, cpu], ...]}``."""
+    runs: dict[str, list[list[float]]] = {}
+    for _ in range(repeat):
+        out = subprocess.run([sys.executable, "-c", _COLD], check=True, capture_output=True,
+                             text=True).stdout
+        for step, pair in json.loads(out).items():
+            runs.setdefault(step, []).append(pair)
+    return runs
+
+
+def _median(values: list[float]) -> float:
+    return float(statistics.median(values))
+
+
 def main() -> None:
+    load_before = os.getloadavg()
     import railride
     from railride.reproduction import band_study, reproduce
 
@@ -80,20 +121,22 @@ def main() -> None:
     x = axle_receptance(model, omega)
     h2 = np.einsum("on,dfna,fa->dfo", rows, x, axle_inputs(omega, speed, model.axle_positions))
     agreement = float(np.max(np.abs(h1 - h2)) / np.max(np.abs(h2)))
-    t_engine = _timed(engine, 5)
-    t_lapack = _timed(lapack, 3)
+    t_engine, _ = _timed(engine, 5)
+    t_lapack, _ = _timed(lapack, 3)
 
+    cold = _cold(3)
     reproduce()  # warm up imports and caches
-    t_rep = _timed(reproduce, 5)
-    t_study = _timed(band_study, 2)
-    t_batch = _timed(batch, 5)
+    t_rep, c_rep = _timed(reproduce, 5)
+    t_study, c_study = _timed(band_study, 3)
+    t_batch, _ = _timed(batch, 5)
 
     def one_design() -> None:
         railride.rms(v, 120 / 3.6, [0.0, v.a2], bogie_pitch=True, rtol=1e-6)
 
     one_design()
-    t_one = _timed(one_design, 51)
+    t_one, _ = _timed(one_design, 51)
     t_cmd, cpu_cmd = _command(5)
+    t_num, cpu_num = _command(5, "--no-figures")
     r = railride.rms(designs[:1], 120 / 3.6, [0.0], band=band, rtol=1e-6)
     cpu = "unknown"
     try:
@@ -104,15 +147,28 @@ def main() -> None:
                     break
     except OSError:
         pass
+
+    def cold_median(step: str, i: int) -> float:
+        return _median([pair[i] for pair in cold[step]])
+
     print(
         json.dumps(
             {
                 "reproduce_seconds_min": min(t_rep),
-                "reproduce_seconds_median": statistics.median(t_rep),
+                "reproduce_seconds_median": _median(t_rep),
+                "reproduce_cpu_seconds_median": _median(c_rep),
+                "reproduce_cold_seconds_median": cold_median("reproduce", 0),
+                "reproduce_cold_cpu_seconds_median": cold_median("reproduce", 1),
+                "import_reproduction_cold_seconds_median": cold_median("import", 0),
                 "band_study_seconds_min": min(t_study),
-                "paper_command_wall_seconds_median": statistics.median(t_cmd),
-                "paper_command_cpu_seconds_median": statistics.median(cpu_cmd),
-                "rms_one_design_milliseconds_median": 1e3 * statistics.median(t_one),
+                "band_study_seconds_median": _median(t_study),
+                "band_study_cpu_seconds_median": _median(c_study),
+                "band_study_cold_seconds_median": cold_median("band_study", 0),
+                "paper_command_wall_seconds_median": _median(t_cmd),
+                "paper_command_cpu_seconds_median": _median(cpu_cmd),
+                "paper_command_no_figures_wall_seconds_median": _median(t_num),
+                "paper_command_no_figures_cpu_seconds_median": _median(cpu_num),
+                "rms_one_design_milliseconds_median": 1e3 * _median(t_one),
                 "rms_batch_100_designs_seconds_min": min(t_batch),
                 "rms_batch_designs_per_second": 100 / min(t_batch),
                 "quadrature_nodes_per_design": r.n_nodes,
@@ -125,6 +181,8 @@ def main() -> None:
                     "cores": os.cpu_count(),
                     "python": platform.python_version(),
                     "numpy": np.__version__,
+                    "load_average_before": [round(x, 2) for x in load_before],
+                    "load_average_after": [round(x, 2) for x in os.getloadavg()],
                 },
             },
             indent=2,
