@@ -635,6 +635,20 @@ def _times(a: NDArray[np.float64], b: NDArray[Any]) -> NDArray[Any]:
     return out
 
 
+def _batch_matmul(a: NDArray[np.complex128], b: NDArray[np.complex128]
+                  ) -> NDArray[np.complex128]:
+    """``a @ b`` for stacks of small square matrices laid out last, ``(p, p, N)``."""
+    p = a.shape[0]
+    out = np.empty_like(a)
+    for i in range(p):
+        for j in range(p):
+            acc = a[i, 0] * b[0, j]
+            for m in range(1, p):
+                acc += a[i, m] * b[m, j]
+            out[i, j] = acc
+    return out
+
+
 def _line(vehicle: Vehicle, varies: str, rows: NDArray[np.float64],
           omega: NDArray[np.float64], u: NDArray[np.complex128], z0: float) -> _Line:
     """The :class:`_Line` of ``vehicle`` along ``varies`` about ``z0`` on the nodes
@@ -678,20 +692,30 @@ def _line(vehicle: Vehicle, varies: str, rows: NDArray[np.float64],
     ry = _times(rows, y)  # (O, p, N)
     k = _times(gc, y) * iw  # K = i omega G_c Y, (p, p, N)
     v = (_times(gc, x) - _times(gu, ut)) * iw  # (p, N)
-    # Faddeev-LeVerrier: B_0 = I, e_j = tr(K B_{j-1}) / j, B_j = e_j I - K B_{j-1}
-    diag = np.arange(p)
+    # det(I + d K) = sum_j e_j d^j: e_j from the power sums s_i = tr(K^i) (Newton's
+    # identities, j e_j = sum_i (-1)^(i-1) e_{j-i} s_i); adj(I + d K) v = sum_j d^j B_j v
+    # with B_0 = I, B_j = e_j I - K B_{j-1} (Faddeev-LeVerrier), by products with v only
+    powers = [k]  # K, K^2, ... up to K^ceil(p/2)
+    while 2 * len(powers) < p:
+        powers.append(_batch_matmul(powers[-1], k))
     den = [np.ones(n_f, dtype=complex)]
-    num = [(ry * v).sum(axis=1)]  # R Y B_0 v
-    b = np.zeros((p, p, n_f), dtype=complex)
-    b[diag, diag] = 1.0
+    sums = [np.einsum("aaf->f", k)]  # s_1
+    for i in range(2, p + 1):
+        a, b = powers[(i + 1) // 2 - 1], powers[i // 2 - 1]
+        sums.append(np.einsum("abf,baf->f", a, b))  # tr(K^ceil(i/2) K^floor(i/2))
     for j in range(1, p + 1):
-        kb = (k[:, :, None, :] * b[None]).sum(axis=1)
-        e = kb[diag, diag].sum(axis=0) / j
-        den.append(e)
-        if j < p:
-            b = -kb
-            b[diag, diag] += e
-            num.append((ry * (b * v[None]).sum(axis=1)[None]).sum(axis=1))
+        acc = np.zeros(n_f, dtype=complex)
+        for i in range(1, j + 1):
+            if i % 2:
+                acc += den[j - i] * sums[i - 1]
+            else:
+                acc -= den[j - i] * sums[i - 1]
+        den.append(acc / j)
+    bv = v  # B_j v
+    num = [np.einsum("opf,pf->of", ry, bv)]  # R Y B_0 v
+    for j in range(1, p):
+        bv = den[j] * v - np.einsum("pqf,qf->pf", k, bv)
+        num.append(np.einsum("opf,pf->of", ry, bv))
     nm, dn = np.stack(num), np.stack(den)
     return _Line(vehicle, varies, rows, omega, u, z0,
                  (np.ascontiguousarray(h0.real), np.ascontiguousarray(h0.imag)),
