@@ -297,9 +297,21 @@ def _reference(files: Any, config: Any) -> None:
 
 # --------------------------------------------------------------------------- hooks
 
+#: The site's own style: a wider page, so that code of 100 columns fits.
+STYLESHEET = ("assets/railride.css", ".md-grid { max-width: 1440px; }\n")
+
+
+def on_config(config: Any) -> Any:
+    """Add the site's stylesheet."""
+    config["extra_css"].append(STYLESHEET[0])
+    return config
+
 
 def on_files(files: Any, config: Any) -> Any:
-    """Add the gallery's pages and figures and the API reference pages."""
+    """Add the stylesheet, the gallery's pages and figures and the API reference pages."""
+    from mkdocs.structure.files import File
+
+    files.append(File.generated(config, STYLESHEET[0], content=STYLESHEET[1]))
     _reference(files, config)
     _gallery(files, config)
     return files
