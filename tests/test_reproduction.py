@@ -533,12 +533,13 @@ def test_paper_figures_drawn_in_other_processes_or_here(figure_processes, parall
     extra = figures.submit(_pid_job, (out / "c.txt",))
     done = figures.wait()
     figures.stop()
-    assert sorted(p.name for p in done.values()) == ["a.txt", "b.txt", "c.txt"]
+    assert sorted(p.name for paths in done.values() for p in paths) == ["a.txt", "b.txt",
+                                                                         "c.txt"]
     assert (out / "a.txt").read_text() == "independent"
     assert (out / "b.txt").read_text() == "numbers"
     drawn_by = int((out / "c.txt").read_text())
     assert (drawn_by != os.getpid()) == parallel  # in a worker exactly when parallel
-    assert done[extra] == out / "c.txt"
+    assert done[extra] == [out / "c.txt"]
 
 
 def test_paper_figures_error_raised_here(figure_processes):
@@ -561,5 +562,58 @@ def test_paper_figures_left_by_a_dead_process_are_drawn_here(figure_processes):
     done = figures.wait()
     figures.stop()
     assert figures.process is None
-    assert done == {first: out / "x.txt", second: out / "y.txt"}
+    assert done == {first: [out / "x.txt"], second: [out / "y.txt"]}
     assert (out / "x.txt").read_text() == (out / "y.txt").read_text() == "drawn here"
+
+
+def _slow_job(path, pid_file):
+    """Writes its process id to ``pid_file``, then takes 30 s."""
+    import os
+    import time
+    from pathlib import Path
+
+    Path(pid_file).write_text(str(os.getpid()))
+    time.sleep(30)
+    return _figure_job(path, "late")
+
+
+def test_paper_figures_stopped_on_an_error_end_both_processes(figure_processes):
+    import os
+    import time
+
+    cls, out = figure_processes
+    figures = cls(out, True)
+    for name in ("p1", "p2"):  # one for each process
+        figures.submit(_slow_job, (out / f"{name}.txt", out / f"{name}.pid"))
+    deadline = time.monotonic() + 20
+    while not all((out / f"{n}.pid").exists() for n in ("p1", "p2")):
+        assert time.monotonic() < deadline, "the jobs did not start"
+        time.sleep(0.02)
+    t0 = time.monotonic()
+    figures.stop()  # as after an error in the command: no wait()
+    assert time.monotonic() - t0 < 10.0  # not the 30 s of the jobs
+    for n in ("p1", "p2"):
+        pid = int((out / f"{n}.pid").read_text())
+        with pytest.raises(ProcessLookupError):  # ended (and reaped)
+            for _ in range(200):
+                os.kill(pid, 0)
+                time.sleep(0.01)
+    assert not (out / "p1.txt").exists() and not (out / "p2.txt").exists()
+
+
+def test_paper_figures_without_a_job_list_use_write_all(monkeypatch, tmp_path):
+    import railride.paper_figures
+    from railride.cli.core import _PaperFigures
+
+    def write_all(rep, out, workers=None):
+        return [_figure_job(out / f"fig{n}.txt", rep) for n in (2, 3)]
+
+    monkeypatch.delattr(railride.paper_figures, "_jobs")
+    monkeypatch.setattr(railride.paper_figures, "write_all", write_all)
+    figures = _PaperFigures.start(tmp_path)
+    assert figures.jobs == []  # nothing is drawn before the numbers
+    figures.submit_reproduction("numbers")
+    done = figures.wait()
+    figures.stop()
+    assert [p.name for paths in done.values() for p in paths] == ["fig2.txt", "fig3.txt"]
+    assert (tmp_path / "fig3.txt").read_text() == "numbers"

@@ -441,8 +441,9 @@ def paper(out: Path, no_figures: bool, no_band_study: bool, as_json: bool) -> No
             written = _write_data(rep, out)
             with _status("drawing the figures"):
                 drawn = figures.wait()
-            ext_files.append(drawn.pop(comfort_png))
-            files = [*sorted(drawn.values(), key=lambda p: p.name), *written]
+            ext_files += drawn.pop(comfort_png)
+            figs = [p for paths in drawn.values() for p in paths]
+            files = [*sorted(figs, key=lambda p: p.name), *written]
     finally:
         if figures is not None:
             figures.stop()
@@ -540,7 +541,7 @@ class _PaperFigures:
     def __init__(self, out: Path, parallel: bool) -> None:
         self.out = out
         self.jobs: list[tuple[Any, tuple[Any, ...]]] = []
-        self.done: dict[int, Path] = {}
+        self.done: dict[int, list[Path]] = {}
         self.process: Any = None
         if parallel:
             import multiprocessing
@@ -582,8 +583,8 @@ class _PaperFigures:
         return [(fn, tuple(args)) for fn, args in jobs(rep, self.out)]
 
     def submit(self, fn: Any, args: tuple[Any, ...]) -> int:
-        """Draw ``fn(*args)`` (returning a path or a list of paths); returns the job's
-        number."""
+        """Draw ``fn(*args)`` (which returns a path or a list of paths); returns the
+        job's number."""
         self.jobs.append((fn, args))
         if self.process is not None:
             self.tasks.put((len(self.jobs) - 1, fn, args))
@@ -595,8 +596,8 @@ class _PaperFigures:
             if any(a is rep for a in args):
                 self.submit(fn, args)
 
-    def wait(self) -> dict[int, Path]:
-        """Every job's file by job number (of a job writing several: the first)."""
+    def wait(self) -> dict[int, list[Path]]:
+        """Every job's files by job number."""
         if self.process is not None:
             for _ in range(2):
                 self.tasks.put(None)  # one stop for each drawing process
@@ -606,9 +607,9 @@ class _PaperFigures:
                         break  # the workers have gone: what they left is drawn here
                     self.process.join(0.02)
                     continue
-                i, path = self.results.get()
+                i, paths = self.results.get()
                 # failed there: drawn again here, to raise its error
-                self.done[i] = path if path is not None else _run_figure(*self.jobs[i])
+                self.done[i] = paths if paths is not None else _run_figure(*self.jobs[i])
             self.process.join()
             self.process = None
         for i, (fn, args) in enumerate(self.jobs):
@@ -624,12 +625,12 @@ class _PaperFigures:
             self.process = None
 
 
-def _run_figure(fn: Any, args: tuple[Any, ...]) -> Path:
-    """``fn(*args)``: a figure's path (of a list of paths, the first)."""
+def _run_figure(fn: Any, args: tuple[Any, ...]) -> list[Path]:
+    """``fn(*args)``: the paths of the files it wrote."""
     result = fn(*args)
     if isinstance(result, list | tuple):
-        return Path(result[0])
-    return Path(result)
+        return [Path(p) for p in result]
+    return [Path(result)]
 
 
 def _write_all(rep: Any, out: Path) -> list[Path]:
@@ -640,7 +641,7 @@ def _write_all(rep: Any, out: Path) -> list[Path]:
 
 def _figure_worker(tasks: Any, results: Any, parent: int, first: bool) -> None:
     """Draw the jobs ``(number, function, arguments)`` of ``tasks`` until a ``None``,
-    putting ``(number, path)`` on ``results`` (``path`` ``None`` where the job failed).
+    putting ``(number, paths)`` on ``results`` (``paths`` ``None`` where the job failed).
 
     The ``first`` worker imports matplotlib and then forks the second, and ends it when
     it is ended itself; either stops when its parent ``parent`` (a process id) has gone.
@@ -667,6 +668,7 @@ def _figure_worker(tasks: Any, results: Any, parent: int, first: bool) -> None:
 
         def end(*_: Any) -> None:
             second.terminate()
+            second.join(5.0)
             os._exit(1)
 
         signal.signal(signal.SIGTERM, end)
@@ -681,10 +683,10 @@ def _figure_worker(tasks: Any, results: Any, parent: int, first: bool) -> None:
             break
         i, fn, args = task
         try:
-            path: Path | None = _run_figure(fn, args)
+            paths: list[Path] | None = _run_figure(fn, args)
         except Exception:  # drawn again by the command's process, which reports it
-            path = None
-        results.put((i, path))
+            paths = None
+        results.put((i, paths))
     if first:
         second.join()
 
