@@ -49,6 +49,28 @@ def test_heatmap_draws_the_slice_and_its_optimum_line(cube):
     plt.close("all")
 
 
+def test_heatmap_is_smooth_through_the_cube_values(cube):
+    import matplotlib.pyplot as plt
+    from matplotlib.contour import ContourSet
+
+    from railride.plots import FINE_POINTS, plot_sweep_heatmap
+
+    _, ds = cube
+    da = ds["rms_m_s2"].sel(zeta_primary=0.3, x_m=9.6, method="nearest").transpose(
+        "speed_kmh", "zeta_secondary")
+    ax = plot_sweep_heatmap(da)
+    image = ax.images[0].get_array()  # (vertical, horizontal) on the fine display grid
+    assert image.shape == (FINE_POINTS, FINE_POINTS)
+    # its corners are the cube's corner values, and it stays within the cube's range
+    z = da.values
+    np.testing.assert_allclose([image[0, 0], image[0, -1], image[-1, 0], image[-1, -1]],
+                               [z[0, 0], z[-1, 0], z[0, -1], z[-1, -1]], rtol=1e-12)
+    assert image.min() >= z.min() * (1 - 1e-12) and image.max() <= z.max() * (1 + 1e-12)
+    contours = [c for c in ax.collections if isinstance(c, ContourSet)]
+    assert contours and all(len(c.levels) >= 1 for c in contours)
+    plt.close("all")
+
+
 def test_cli_plot_writes_a_png(cube, tmp_path):
     path, _ = cube
     out = tmp_path / "map.png"

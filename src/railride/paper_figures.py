@@ -142,15 +142,16 @@ def _secondary_figure(rep: Reproduction, path: Path, column: int, fig_no: int) -
             ax.margins(y=0.08)
             ax.set_xlabel("secondary damping ratio $\\zeta_c$ [-]")
             ax.set_title(title)
-        axes[0].set_ylabel("car body acceleration RMS [m/s$^2$]")
+        for ax in axes:
+            ax.set_ylabel("car body acceleration RMS [m/s$^2$]")
         handles, labels = axes[0].get_legend_handles_labels()
         fig.legend(handles, labels, loc="outside lower center", ncols=3)
         label = ("at the car body centre, x = 0 m" if column == 0
                  else f"above the leading bogie, x = {v.a2:g} m")
-        zb = ", ".join(f"{PUBLISHED['primary'][k]:g}" for k in (120, 180, 240))
+        zb = " / ".join(f"{PUBLISHED['primary'][k]:g}" for k in (120, 180, 240))
         plots.suptitle(fig, f"Fig. {fig_no}: optimal secondary damping of the paper's vehicle "
-                     f"{label}; $\\zeta_b$ = {zb} (the paper's optimum at each speed), "
-                     f"{band_label(rep.band)}")
+                            f"{label}; $\\zeta_b$ = {zb} at 120 / 180 / 240 km/h (the paper's "
+                            f"primary optima), {band_label(rep.band)}")
         return plots.save(fig, path)
 
 

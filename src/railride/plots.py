@@ -25,6 +25,7 @@ __all__ = [
     "STYLE",
     "band_label",
     "colorbar",
+    "design_label",
     "draw_map",
     "fine_grid",
     "label_optimum",
@@ -363,6 +364,27 @@ def band_label(band: Band | str | None) -> str:
     if not name:
         return body
     return f"{body} ({name}'s band)" if name == "paper" else f"{body} ({name} band)"
+
+
+def design_label(vehicle: Any, *, damping: bool = True) -> str:
+    """A vehicle as text for a title: its name and, with ``damping``, its damping ratios.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    damping : bool
+        Add ``zeta_b`` and ``zeta_c`` [-] (leave them out where the figure varies one).
+
+    Returns
+    -------
+    str
+        For the ``design=`` argument of the ``plot_*`` functions.
+    """
+    name = str(getattr(vehicle, "name", "") or "vehicle")
+    if not damping:
+        return name
+    return (f"{name}, $\\zeta_b$ = {vehicle.primary_damping_ratio:.3f}, "
+            f"$\\zeta_c$ = {vehicle.secondary_damping_ratio:.3f}")
 
 
 def _limits_text(limits_hz: tuple[float, float]) -> str:
@@ -1086,8 +1108,8 @@ def plot_sobol(r: SobolResult, ax: Axes | None = None, *, title: str | None = No
                **kwargs: Any) -> Axes:
     """First-order and total Sobol indices as bars with 95 % bootstrap intervals.
 
-    The indices lie in [0, 1]; intervals reaching far beyond are cut at the axes' limits
-    (the title says so).
+    The indices lie in [0, 1]; the axes show that range and every index. An interval
+    reaching beyond is cut at the axes' limits, a triangle at the cut end.
 
     Parameters
     ----------
@@ -1103,29 +1125,42 @@ def plot_sobol(r: SobolResult, ax: Axes | None = None, *, title: str | None = No
     matplotlib.axes.Axes
     """
     ax = _axes(ax)
-    pos = np.arange(len(r.names))
+    pos = np.arange(len(r.names), dtype=float)
     width = 0.38
     first, total = np.asarray(r.first_order, float), np.asarray(r.total, float)
-    ax.bar(pos - width / 2, first, width, yerr=r.first_order_conf, capsize=3,
-           label="first order $S_i$", color=COLOURS[0], **kwargs)
-    ax.bar(pos + width / 2, total, width, yerr=r.total_conf, capsize=3,
-           label="total $S_{Ti}$", color=COLOURS[1], **kwargs)
+    both = np.concatenate([first, total])
+    finite = both[np.isfinite(both)]
+    lo = min(-0.1, float(finite.min(initial=0.0)) - 0.1)
+    hi = max(1.15, float(finite.max(initial=1.0)) + 0.15)
+    inset = 0.02 * (hi - lo)
+    cut = False
+    for k, (values, conf, label) in enumerate(((first, r.first_order_conf, "first order $S_i$"),
+                                               (total, r.total_conf, "total $S_{Ti}$"))):
+        at = pos + (k - 0.5) * width
+        ax.bar(at, values, width, label=label, color=COLOURS[k], **kwargs)
+        half = np.asarray(conf, float)
+        low, up = values - half, values + half
+        low_cut, up_cut = low < lo + inset, up > hi - inset
+        cut = cut or bool(low_cut.any() or up_cut.any())
+        low, up = np.maximum(low, lo + inset), np.minimum(up, hi - inset)
+        ax.vlines(at, low, up, color="k", lw=1.0)
+        ax.plot(at[~low_cut], low[~low_cut], "_", color="k", ms=7, mew=1.0)
+        ax.plot(at[~up_cut], up[~up_cut], "_", color="k", ms=7, mew=1.0)
+        ax.plot(at[low_cut], low[low_cut], "v", color="k", ms=4.5)
+        ax.plot(at[up_cut], up[up_cut], "^", color="k", ms=4.5)
+    ax.plot([], [], "k", lw=1.0, marker="_", ms=7,
+            label="95 % interval" + (" (triangle: cut at the axes' limit)" if cut else ""))
     ax.set_xticks(pos, [str(n) for n in r.names], rotation=15 if len(pos) > 3 else 0)
+    ax.set_xlim(-0.6, len(pos) - 0.4)
     ax.set_xlabel("parameter")
     ax.set_ylabel("Sobol index [-]")
-    lo = min(-0.1, float(np.nanmin(np.concatenate([first, total]), initial=0.0)) - 0.1)
-    hi = max(1.15, float(np.nanmax(np.concatenate([first, total]), initial=1.0)) + 0.15)
-    reach = np.concatenate([first - r.first_order_conf, total - r.total_conf,
-                            first + r.first_order_conf, total + r.total_conf])
-    cut = bool(np.nanmin(reach, initial=0.0) < lo or np.nanmax(reach, initial=0.0) > hi)
     ax.set_ylim(lo, hi)
     ax.axhline(0.0, color="k", lw=0.6)
     ax.grid(True, axis="y")
     ax.grid(False, axis="x")
     head = f"{title}; " if title else ""
-    set_title(ax, f"{head}{r.n_evaluations} evaluations, 95 % intervals"
-                  + (" (cut at the axes' limits)" if cut else ""))
-    ax.legend(loc="upper right", ncols=2)
+    set_title(ax, f"{head}{r.n_evaluations} evaluations, 95 % bootstrap intervals")
+    legend_outside(ax, "below", ncols=3)
     return ax
 
 
@@ -1270,16 +1305,20 @@ def plot_simulation(r: SimulationResult, ax: Axes | None = None, seconds: float 
 
     psd_ax = axes[1]
     peak = 0.0
+    f_top = min(r.limits_hz[1], 30.0)  # [Hz]: the PSDs drawn up to it only
+    fd = np.asarray(r.psd_frequency, dtype=float)
+    shown = fd <= f_top
     for j, x in enumerate(r.x):
         f, p = scipy.signal.welch(r.carbody[:, j], fs=r.sample_rate,
                                   nperseg=min(r.time.size, int(60 * r.sample_rate)))
-        psd_ax.semilogy(f, p, lw=0.8, ls="-", color=COLOURS[j % len(COLOURS)],
+        keep = f <= f_top
+        psd_ax.semilogy(f[keep], p[keep], lw=0.8, ls="-", color=COLOURS[j % len(COLOURS)],
                         label=f"x = {x:g} m, time domain (Welch)")
-        psd_ax.semilogy(r.psd_frequency, r.frequency_domain_psd[:, j], "k--",
+        psd_ax.semilogy(fd[shown], r.frequency_domain_psd[shown, j], "k--",
                         lw=0.7, zorder=3)
         peak = max(peak, float(np.max(r.frequency_domain_psd[:, j])))
     psd_ax.plot([], [], "k--", lw=0.8, label="frequency domain")
-    psd_ax.set_xlim(0, min(r.limits_hz[1], 30.0))
+    psd_ax.set_xlim(0, f_top)
     psd_ax.set_ylim(peak * 1e-8, peak * 3)
     psd_ax.set_xlabel("frequency [Hz]")
     psd_ax.set_ylabel("PSD, one-sided [(m/s$^2$)$^2$/Hz]")
