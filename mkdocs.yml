@@ -44,7 +44,7 @@ plugins:
             members_order: source
             filters: ["!^_"]
             heading_level: 1
-            show_if_no_docstring: true
+            show_if_no_docstring: false
 
 markdown_extensions:
   - admonition

@@ -262,8 +262,8 @@ def _top_level() -> str:
         elif isinstance(obj, type) or callable(obj):
             rows.append(f"| [`{name}`][{where}.{attr}] | `{where}` | "
                         f"{_summary(obj.__doc__)} |")
-        else:
-            rows.append(f"| [`{name}`][{where}.{attr}] | `{where}` | "
+        else:  # a constant: documented in its module's docstring or source
+            rows.append(f"| [`{name}`]({where}.md) | `{where}` | "
                         f"a `{type(obj).__name__}` |")
     return ("::: railride\n    options:\n      members: false\n\n"
             "## Top-level names\n\n`import railride` gives these names (each is loaded on "
@@ -275,11 +275,12 @@ _ROLE = re.compile(r":(?:py:)?[a-z]+:<code>~?([^<]*)</code>")
 
 
 def on_page_content(html: str, page: Any, **kwargs: Any) -> str:
-    """Sphinx markup of the docstrings (roles, footnotes) as plain text on the API pages."""
+    """Sphinx markup of the docstrings (roles, footnotes, ``::``) as plain text on API pages."""
     if not page.file.src_uri.startswith("reference/"):
         return html
     html = _ROLE.sub(lambda m: f"<code>{m.group(1)}</code>", html)
     html = re.sub(r"\[(\d+)\]_", r"[\1]", html)
+    html = re.sub(r"::</p>", ":</p>", html)  # reST's literal-block marker
     return re.sub(r"<p>\.\. \[(\d+)\]", r"<p>[\1]", html)
 
 

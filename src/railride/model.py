@@ -164,6 +164,9 @@ class Body:
         Pitch moment of inertia about its centre [kg m^2].
     position : float
         ``x`` of its centre [m].
+    bending : tuple of BendingMode
+        Vertical bending modes of a flexible body (:mod:`railride.beam`); empty for a
+        rigid one.
     """
 
     name: str
@@ -361,6 +364,11 @@ class LinearModel:
         ``x`` of each axle [m], leading first.
     parts : tuple of Body or Node
         The bodies (and massless nodes) whose coordinates make up ``q``, in order.
+    elements : tuple of KelvinVoigt
+        The suspension elements the matrices were assembled from, Maxwell elements
+        expanded into their primitives (``NAME.spring``, ``NAME.bushing``,
+        ``NAME.damper``); for a batch, those of the first design (the layout); empty for
+        a model not built by :func:`assemble`.
     """
 
     dof_names: tuple[str, ...]
@@ -371,6 +379,7 @@ class LinearModel:
     input_stiffness: NDArray[np.float64]
     axle_positions: NDArray[np.float64]
     parts: tuple[Part, ...]
+    elements: tuple[KelvinVoigt, ...] = ()
 
     @property
     def body_positions(self) -> dict[str, float]:
@@ -566,6 +575,7 @@ def assemble(bodies: Sequence[Part], elements: Sequence[Element]) -> LinearModel
         input_stiffness=input_stiffness,
         axle_positions=np.array(axles, dtype=float),
         parts=tuple(parts),
+        elements=tuple(primitives),
     )
 
 
@@ -645,6 +655,7 @@ def build_model(vehicle: Vehicle | Sequence[Vehicle]) -> LinearModel:
         input_stiffness=np.stack([m.input_stiffness for m in models]),
         axle_positions=first.axle_positions,
         parts=first.parts,
+        elements=first.elements,
     )
 
 
