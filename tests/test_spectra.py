@@ -120,6 +120,9 @@ def _check_rms(v, speed, band, filtering="geometric"):
     errors = np.array([*r.carbody_error.tolist(), float(r.bogie_pitch_error)])
     assert np.all(errors >= 0.0)
     assert np.all(errors <= RMS_RTOL * np.array(got))
+    # the estimate bounds the true error (up to quad's own, QUAD_EPSREL per sub-interval)
+    true = np.abs(np.array(got) - np.array(expected))
+    np.testing.assert_array_less(true, errors + 10 * QUAD_EPSREL * np.array(expected))
     return r
 
 

@@ -203,7 +203,12 @@ def output_rows(
 ) -> NDArray[np.float64]:
     """Output matrix: car body vertical displacement at each ``x`` [m], then, if asked,
     the leading bogie's pitch displacement above its axle ``a1 theta_b1`` [m]."""
-    xs = check_positions(x, vehicle)
+    return _rows_at(model, vehicle, check_positions(x, vehicle), bogie_pitch)
+
+
+def _rows_at(model: LinearModel, vehicle: Vehicle, xs: NDArray[np.float64],
+             bogie_pitch: bool) -> NDArray[np.float64]:
+    """:func:`output_rows` at positions ``xs`` [m] already checked."""
     rows = [model.point_row("carbody", float(xi)) for xi in xs]
     if bogie_pitch:
         rows.append(model.pitch_row("bogie1", vehicle.a1))
@@ -655,13 +660,20 @@ def _check_transfer(model: LinearModel, rows: NDArray[np.float64], w: NDArray[np
     ``w`` [rad/s]."""
     _, k, m, c, ku, cu = _flat_matrices(model)
     wc = w[None, :, None, None]
-    z = k[:, None] - wc**2 * m[:, None] + 1j * wc * c[:, None]
-    r = ku[:, None] + 1j * wc * cu[:, None]
+    z = np.empty((k.shape[0], w.size, *k.shape[1:]), dtype=complex)
+    z.real = k[:, None] - wc**2 * m[:, None]
+    z.imag = wc * c[:, None]
+    r = np.empty((k.shape[0], w.size, *ku.shape[1:]), dtype=complex)
+    r.real = ku[:, None]
+    r.imag = wc * cu[:, None]
     with np.errstate(all="ignore"):
-        ref = np.einsum("on,dcna->dcoa", rows, np.linalg.solve(z, r))
-    scale = np.abs(ref).max(axis=3, keepdims=True)
-    floor = 1e-12 * scale.max(axis=1, keepdims=True)
-    dev = np.abs(t - ref) / np.maximum(np.maximum(scale, floor), 1e-300)
+        ref = rows @ np.linalg.solve(z, r)  # (D, n_c, O, A)
+        mag = np.abs(ref)
+        # relative to the largest axle of each output and frequency (1e-12 of the
+        # output's largest over the check frequencies at least)
+        scale = mag.max(axis=3, keepdims=True)
+        scale = np.maximum(scale, 1e-12 * scale.max(axis=1, keepdims=True))
+        dev = np.abs(t - ref) / np.maximum(scale, 1e-300)
     return float(np.max(dev)) if np.all(np.isfinite(dev)) else math.inf
 
 

@@ -63,12 +63,12 @@ from .model import LinearModel, _ResultMixin, build_model
 from .response import (
     MODAL_RTOL,
     _flat_matrices,
+    _rows_at,
     axle_inputs,
     axle_transfer_rows,
     check_filtering,
     check_positions,
     modal_transfer,
-    output_rows,
     scratch,
 )
 from .track import TrackSpectrum, paper_track
@@ -519,7 +519,8 @@ class _Rule:
     G(omega) exp(i omega (x_a - x_b) / V)``; for the other filtering modes against ``2
     omega^4 G(omega) u_a conj(u_b)``. ``sub_psd`` is the track PSD at the sub-nodes
     ``sub_omega`` that the weights were built with (a rule is reused only for the same
-    values).
+    values). ``diagonal`` holds ``|hermitian[f, a, a]|``: the scale of a mean square
+    without the cancellation between the axles (see :func:`_filon_mean_squares`).
     """
 
     f: NDArray[np.float64]
@@ -527,6 +528,7 @@ class _Rule:
     hermitian: NDArray[np.complex128]
     sub_omega: NDArray[np.float64]
     sub_psd: NDArray[np.float64]
+    diagonal: NDArray[np.float64]
 
 
 _RULES: OrderedDict[tuple[Any, ...], _Rule] = OrderedDict()
@@ -560,9 +562,15 @@ def _build_rule(f_lo: float, f_hi: float, level: int, speed: float,
     keys = (sorted({float(d) for d in spacing.ravel() if d > 0})
             if filtering == "geometric" else [])
     span = max(keys, default=0.0)
-    # sub-intervals per panel: at most _SUB_CYCLES periods of the fastest phase factor
-    n_sub = np.maximum(1, np.ceil(2 * half * span / speed / _SUB_CYCLES)).astype(int)
+    # sub-intervals per panel: at most _SUB_CYCLES periods of the fastest phase factor, a
+    # power of 2 (few distinct counts: the panels of each are done at once)
+    cycles = np.maximum(2 * half * span / speed / _SUB_CYCLES, 1.0)
+    n_sub = (2 ** np.ceil(np.log2(cycles) - 1e-9)).astype(int)
     weights = np.zeros((1 + len(keys), mid.size, _GAUSS_ORDER), dtype=complex)
+    # the phase factor of a spacing x_a - x_b is e_a conj(e_b), e_a = exp(i omega x_a / V):
+    # a cosine and a sine per distinct |x_a| (e of -x is the conjugate of e of x)
+    mags, which = np.unique(np.abs(x_a), return_inverse=True)
+    pairs = [tuple(int(i) for i in np.argwhere(spacing == d)[0]) for d in keys]
     sub_omega, sub_psd = [], []
     for q in np.unique(n_sub):
         sel = np.nonzero(n_sub == q)[0]
@@ -572,14 +580,24 @@ def _build_rule(f_lo: float, f_hi: float, level: int, speed: float,
         sub_omega.append(om.ravel())
         sub_psd.append(g)
         # (1/pi) int ... domega = 2 int ... df
-        base = 2.0 * (half[sel, None] * w[None, :]) * om**4 * g.reshape(om.shape)
-        weights[0, sel] = base @ basis
-        for k, d in enumerate(keys, start=1):
-            theta = om * (d / speed)
-            phase = np.empty(om.shape, dtype=complex)
-            phase.real = np.cos(theta)
-            phase.imag = np.sin(theta)
-            weights[k, sel] = (base * phase) @ basis
+        factors = np.empty((1 + 2 * len(keys), *om.shape))
+        base = factors[0]
+        np.multiply(2.0 * half[sel, None] * w[None, :], om**4, out=base)
+        base *= g.reshape(om.shape)
+        if keys:
+            theta = om[None] * (mags / speed)[:, None, None]  # (n_mag, p, s)
+            e = np.empty(theta.shape, dtype=complex)
+            e.real = np.cos(theta)
+            e.imag = np.sin(theta)
+            for k, (a, b) in enumerate(pairs):
+                ea, eb = e[which[a]], e[which[b]]
+                phase = (np.conj(ea) if x_a[a] < 0 else ea) * (eb if x_a[b] < 0 else np.conj(eb))
+                np.multiply(base, phase.real, out=factors[1 + 2 * k])
+                np.multiply(base, phase.imag, out=factors[2 + 2 * k])
+        # the integrals against the Lagrange basis (einsum: no threaded BLAS)
+        wq = np.einsum("kps,sj->kpj", factors, basis)
+        weights[0, sel] = wq[0]
+        weights[1:, sel] = wq[1::2] + 1j * wq[2::2]
     weights = weights.reshape(1 + len(keys), -1)
     n_axle = x_a.size
     if filtering == "geometric":
@@ -596,9 +614,12 @@ def _build_rule(f_lo: float, f_hi: float, level: int, speed: float,
     else:
         u = axle_inputs(2 * np.pi * f, speed, x_a, filtering)  # speed-independent
         herm = weights[0][:, None, None] * u[:, :, None] * np.conj(u[:, None, :])
+    diagonal = np.ascontiguousarray(np.abs(np.diagonal(herm, axis1=1, axis2=2)))
     rule = _Rule(f=f, omega=2 * np.pi * f, hermitian=herm,
-                 sub_omega=np.concatenate(sub_omega), sub_psd=np.concatenate(sub_psd))
-    for arr in (rule.f, rule.omega, rule.hermitian, rule.sub_omega, rule.sub_psd):
+                 sub_omega=np.concatenate(sub_omega), sub_psd=np.concatenate(sub_psd),
+                 diagonal=diagonal)
+    for arr in (rule.f, rule.omega, rule.hermitian, rule.sub_omega, rule.sub_psd,
+                rule.diagonal):
         arr.flags.writeable = False
     return rule
 
@@ -717,17 +738,21 @@ def _filon_mean_squares(
     weighting: Weighting | None = None,
     max_chunk: int = 400_000,
     rtol: float | None = None,
-) -> tuple[list[NDArray[np.float64]], list[int], float]:
+    checked: bool = False,
+) -> tuple[list[NDArray[np.float64]], list[NDArray[np.float64]], list[int], float]:
     """Mean squares ``(1/pi) int omega^4 G |W|^2 |H|^2 domega`` [(m/s^2)^2], shape
     ``(*B, n_out)``, on each of ``levels`` (the transfer functions at all their nodes at
-    once), the node count of each, and the largest relative deviation of the transfer
+    once); their scales, the same integrals of ``sum_a |T_a|^2`` (no cancellation between
+    the axles: the size of the rounding of a mean square that the filter cancels); the
+    node count of each level; and the largest relative deviation of the transfer
     functions from pivoted dense solves at the check nodes. The pole-residue form of
     the transfer functions is used where it deviates from those solves by at most
     ``1e-3 rtol`` (and :data:`railride.response.MODAL_RTOL`), the sparse elimination
-    elsewhere."""
+    elsewhere. ``checked``: the levels have passed :func:`_check_levels`."""
     batch = model.batch_shape
     n_design = int(np.prod(batch)) if batch else 1
-    _check_levels(limits, levels, n_design, len(model.dof_names))
+    if not checked:
+        _check_levels(limits, levels, n_design, len(model.dof_names))
     axles = tuple(float(x) for x in model.axle_positions)
     plan = _plan(limits, levels, speed, axles, filtering, track)
     omega, starts = plan.omega, plan.starts
@@ -738,6 +763,7 @@ def _filon_mean_squares(
     modal_rtol = MODAL_RTOL if rtol is None else min(MODAL_RTOL, 1e-3 * rtol)
     flat = model if len(batch) <= 1 else _flatten(model, n_design)
     out = np.empty((n_design, rows.shape[0], len(levels)))
+    scales = np.empty_like(out)
     deviation = 0.0
     per = max(1, max_chunk // (4 * max(n_f, 1)))
     for d0 in range(0, n_design, per):
@@ -753,8 +779,16 @@ def _filon_mean_squares(
             ms = (np.einsum("dfoa,dfoa->do", y.real, ti.real)
                   + np.einsum("dfoa,dfoa->do", y.imag, ti.imag))
             out[d0 : d0 + ms.shape[0], :, i] = ms
-    values = [out[..., i].reshape((*batch, rows.shape[0])) for i in range(len(levels))]
-    return values, [r.f.size for r in plan.rules], deviation
+            power = np.square(ti.real, out=scratch("power", ti.shape, float))
+            power += np.square(ti.imag, out=scratch("power2", ti.shape, float))
+            if w2 is not None:
+                power *= w2[sl, None, None]
+            scales[d0 : d0 + ms.shape[0], :, i] = np.einsum("dfoa,fa->do", power, r.diagonal)
+    np.maximum(out, 0.0, out=out)  # a mean square the filter cancels may round below 0
+    shape = (*batch, rows.shape[0])
+    values = [out[..., i].reshape(shape) for i in range(len(levels))]
+    sizes = [scales[..., i].reshape(shape) for i in range(len(levels))]
+    return values, sizes, [r.f.size for r in plan.rules], deviation
 
 
 def mean_square(
@@ -801,9 +835,9 @@ def mean_square(
     n_nodes : int
         Quadrature nodes.
     """
-    values, counts, _ = _filon_mean_squares(model, rows, speed, limits, track, filtering,
-                                            [level], weighting=weighting,
-                                            max_chunk=max_chunk)
+    values, _, counts, _ = _filon_mean_squares(model, rows, speed, limits, track, filtering,
+                                               [level], weighting=weighting,
+                                               max_chunk=max_chunk)
     return values[0], counts[0]
 
 
@@ -903,36 +937,39 @@ def converged_mean_square(
         _check_levels(limits, levels[1:], n_design, n_dof)
     except WorkLimitError:
         levels = levels[:1]  # the halving below stops at the work limits
-    values, counts, deviation = _filon_mean_squares(model, rows, speed, limits, track,
-                                                    filtering, levels, weighting=weighting,
-                                                    rtol=rtol)
+    values, sizes, counts, deviation = _filon_mean_squares(
+        model, rows, speed, limits, track, filtering, levels, weighting=weighting, rtol=rtol,
+        checked=True)
     prev = values[0]
     if not np.all(np.isfinite(prev)):
         raise _not_finite()
-    pending = list(zip(values[1:], counts[1:], strict=True))
+    pending = list(zip(values[1:], sizes[1:], counts[1:], strict=True))
     level = start_level
     while True:
         if pending:
-            cur, n = pending.pop(0)
+            cur, size, n = pending.pop(0)
         else:
             try:
-                more, n_more, dev = _filon_mean_squares(model, rows, speed, limits, track,
-                                                        filtering, [level + 1],
-                                                        weighting=weighting, rtol=rtol)
+                more, more_sizes, n_more, dev = _filon_mean_squares(
+                    model, rows, speed, limits, track, filtering, [level + 1],
+                    weighting=weighting, rtol=rtol)
                 deviation = max(deviation, dev)
             except WorkLimitError:
                 _warn_not_converged(prev, None, rtol, level, limits, "the work limits")
                 return prev, np.sqrt(prev), level, 0, False
-            cur, n = more[0], n_more[0]
+            cur, size, n = more[0], more_sizes[0], n_more[0]
         level += 1
         if not np.all(np.isfinite(cur)):
             raise _not_finite()
         root = np.sqrt(cur)
         err = np.abs(root - np.sqrt(prev))
-        # at least the rounding and the deviation of the transfer functions (each
-        # relative deviation delta of T moves the RMS by at most a few delta)
-        reported = np.maximum(err, (_ROUNDING + 32.0 * deviation) * root)
-        if np.all(err <= rtol * np.maximum(root, 1e-300)) or np.max(err) <= 1e-300:
+        # the rounding of the sums, relative to the RMS without the filter's cancellation
+        # (an output the filter cancels, such as the bogie pitch of in-phase axles, is
+        # zero to rounding), and the deviation of the transfer functions (a relative
+        # deviation delta of T moves the RMS by at most a few delta)
+        floor = (_ROUNDING + 32.0 * deviation) * np.maximum(root, np.sqrt(size))
+        reported = np.maximum(err, floor)
+        if np.all(err <= np.maximum(rtol * root, floor)) or np.max(err) <= 1e-300:
             return cur, reported, level, n, True
         if level >= max_level:
             _warn_not_converged(cur, err, rtol, level, limits, f"level {max_level}")
@@ -1078,7 +1115,7 @@ def rms(
     track = paper_track() if track is None else track
     limits = band.limits(speed, track)
     model, first = _as_model(vehicle)
-    rows = output_rows(model, first, xs, bogie_pitch)
+    rows = _rows_at(model, first, xs, bogie_pitch)
     ms, err, _, n, converged = converged_mean_square(
         model, rows, speed, limits, track, mode, rtol, weighting=weighting
     )
