@@ -1,0 +1,156 @@
+"""Benchmark: the RMS of one design, ``railride.rms`` with the call of docs/performance.md.
+
+``railride.rms(paper_vehicle(), 120 / 3.6, [0.0, 9.6], bogie_pitch=True, rtol=1e-6)``,
+timed in a new process per run: one warm-up call, then ``--calls`` calls, of which the
+median wall and processor (user + system) times are taken, with the minor page faults
+per call, in three ways:
+
+* ``same_speed``: the call repeated (the quadrature rules of the speed are reused);
+* ``changing_speed``: the speed stepping through 100-140 km/h, a new speed each call
+  (the rules are built each call);
+* ``changing_design``: the secondary damping ratio stepping through 0.05-0.5, a new
+  design each call at 120 km/h.
+
+With ``--before REV`` (default: the revision before the Filon quadrature) the same runs
+are made on a copy of this tree with ``src/railride/spectra.py``, ``response.py`` and
+``linalg.py`` taken from ``REV``; the two trees run in turn (A B A B ...), ``--pairs``
+times, and each figure is the median over the runs. Prints one JSON object, with the
+node counts, the machine and its load average (other work on the machine changes the
+times: compare the two trees of one run).
+
+Run with ``.venv/bin/python bench/bench_rms.py`` (``--calls 200 --pairs 3``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+#: The last revision before the Filon quadrature of ``railride.rms``.
+BEFORE = "2a8df13"
+FILES = ("src/railride/spectra.py", "src/railride/response.py", "src/railride/linalg.py")
+
+
+def _measure(calls: int) -> dict[str, object]:
+    """The three timings in this process (the worker)."""
+    import numpy as np
+
+    import railride
+
+    vehicle = railride.paper_vehicle()
+    x = [0.0, 9.6]
+
+    def timed(make_args) -> dict[str, float]:
+        railride.rms(*make_args(0), x, bogie_pitch=True, rtol=1e-6)  # warm-up
+        walls, cpus = [], []
+        faults0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+        for i in range(1, calls + 1):
+            args = make_args(i)
+            t0, c0 = time.perf_counter(), time.process_time()
+            railride.rms(*args, x, bogie_pitch=True, rtol=1e-6)
+            cpus.append(time.process_time() - c0)
+            walls.append(time.perf_counter() - t0)
+        faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt - faults0
+        return {"wall_ms": 1e3 * statistics.median(walls),
+                "cpu_ms": 1e3 * statistics.median(cpus),
+                "wall_min_ms": 1e3 * min(walls),
+                "page_faults_per_call": faults / calls}
+
+    speeds = np.linspace(100.0, 140.0, calls + 1) / 3.6
+    zetas = np.linspace(0.05, 0.5, calls + 1)
+    designs = [vehicle.with_damping_ratios(secondary=float(z)) for z in zetas]
+    out: dict[str, object] = {
+        "same_speed": timed(lambda i: (vehicle, 120 / 3.6)),
+        "changing_speed": timed(lambda i: (vehicle, float(speeds[i]))),
+        "changing_design": timed(lambda i: (designs[i], 120 / 3.6)),
+    }
+    r = railride.rms(vehicle, 120 / 3.6, x, bogie_pitch=True, rtol=1e-6)
+    out["n_nodes_final_level"] = int(r.n_nodes)
+    out["rms_m_s2"] = [*(float(v) for v in r.carbody), float(r.bogie_pitch)]
+    out["error_estimate_m_s2"] = [*(float(v) for v in r.carbody_error),
+                                  float(r.bogie_pitch_error)]
+    return out
+
+
+def _before_tree(rev: str, where: Path) -> Path | None:
+    """A copy of ``src/`` with :data:`FILES` of ``rev``, or ``None`` without git."""
+    src = where / "src"
+    shutil.copytree(REPO / "src", src, ignore=shutil.ignore_patterns("__pycache__"))
+    for name in FILES:
+        try:
+            text = subprocess.run(["git", "-C", str(REPO), "show", f"{rev}:{name}"],
+                                  check=True, capture_output=True, text=True).stdout
+        except (OSError, subprocess.CalledProcessError):
+            return None
+        (where / name).write_text(text, encoding="utf-8")
+    return src
+
+
+def _run(src: Path, calls: int) -> dict[str, object]:
+    env = dict(os.environ, PYTHONPATH=str(src))
+    done = subprocess.run([sys.executable, __file__, "--worker", "--calls", str(calls)],
+                          check=True, capture_output=True, text=True, env=env)
+    return json.loads(done.stdout)
+
+
+def _summary(runs: list[dict[str, object]]) -> dict[str, object]:
+    out: dict[str, object] = {}
+    for case in ("same_speed", "changing_speed", "changing_design"):
+        figures = [r[case] for r in runs]
+        out[case] = {key: statistics.median(float(f[key]) for f in figures)  # type: ignore[index]
+                     for key in ("wall_ms", "cpu_ms", "wall_min_ms", "page_faults_per_call")}
+        out[case]["wall_ms_runs"] = [round(float(f["wall_ms"]), 4) for f in figures]  # type: ignore[index]
+    for key in ("n_nodes_final_level", "rms_m_s2", "error_estimate_m_s2"):
+        out[key] = runs[-1][key]
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--calls", type=int, default=200)
+    parser.add_argument("--pairs", type=int, default=3)
+    parser.add_argument("--before", default=BEFORE, help="revision to compare (or 'none')")
+    parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.worker:
+        print(json.dumps(_measure(args.calls)))
+        return
+    result: dict[str, object] = {
+        "call": "railride.rms(paper_vehicle(), 120 / 3.6, [0.0, 9.6], bogie_pitch=True, "
+                "rtol=1e-6)",
+        "calls_per_run": args.calls,
+        "machine": {"python": platform.python_version(), "processor": platform.processor()
+                    or platform.machine(), "cpus": os.cpu_count()},
+        "load_average_start": os.getloadavg(),
+    }
+    with tempfile.TemporaryDirectory() as tmp:
+        before = None if args.before == "none" else _before_tree(args.before, Path(tmp))
+        after_runs, before_runs = [], []
+        for _ in range(args.pairs):
+            after_runs.append(_run(REPO / "src", args.calls))
+            if before is not None:
+                before_runs.append(_run(before, args.calls))
+    result["after"] = _summary(after_runs)
+    if before_runs:
+        result["before"] = {"revision": args.before, **_summary(before_runs)}
+        result["before_over_after"] = {
+            case: {key: result["before"][case][key] / result["after"][case][key]  # type: ignore[index]
+                   for key in ("wall_ms", "cpu_ms")}
+            for case in ("same_speed", "changing_speed", "changing_design")}
+    result["load_average_end"] = os.getloadavg()
+    print(json.dumps(result, indent=2))
+
+
+if __name__ == "__main__":
+    main()
