@@ -14,6 +14,7 @@ own error.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import threading
 import warnings
@@ -24,8 +25,16 @@ import pytest
 from scipy.integrate import quad
 
 import railride
-from railride import Band, build_model, load_vehicle, paper_track, paper_vehicle, rms
-from railride import response, spectra
+from railride import (
+    Band,
+    build_model,
+    load_vehicle,
+    paper_track,
+    paper_vehicle,
+    response,
+    rms,
+    spectra,
+)
 from railride.comfort import weighting as comfort_weighting
 from railride.errors import ConvergenceWarning
 from railride.response import axle_transfer, modal_transfer, output_rows, transfer
@@ -210,7 +219,7 @@ def _filter_integral(speed, limits, x_a, coeffs, track):
 
     edges = np.unique(np.concatenate([np.arange(limits[0], limits[1], step), [limits[1]]]))
     return sum(quad(integrand, a, b, epsabs=0.0, epsrel=1e-13, limit=200)[0]
-               for a, b in zip(edges[:-1], edges[1:], strict=True))
+               for a, b in itertools.pairwise(edges))
 
 
 @pytest.mark.parametrize("level", [-3, -1])

@@ -6,10 +6,16 @@ paper's convention ``sigma^2 = (1/pi) int G_a domega`` (eq. 20). The one-sided P
 is ``P(f) = 2 G_a(2 pi f)`` [(m/s^2)^2/Hz].
 
 The integral is taken over a band that is always explicit (:class:`Band`). Quadrature is
-composite Gauss-Legendre on panels that are narrow near resonances (a fixed fraction of
-the frequency) and narrower than a quarter of the shortest period of the geometric filter
-(``V / L`` for the longest axle spacing ``L``); the panels are halved until two successive
-results agree to ``rtol``, and the difference is the error estimate.
+of Filon type: ``|H|^2`` is a sum over pairs of axles of ``T_a conj(T_b) exp(i omega
+(x_a - x_b) / V)``, the axle transfer functions ``T_a`` smooth but for the resonances, the
+phase factors oscillatory; on panels that are a fixed fraction of the frequency (so that
+they resolve the resonances, not the filter), the products ``T_a conj(T_b)`` are taken by
+their interpolant on 8 Gauss-Legendre nodes and integrated exactly against ``omega^4 G``
+and the phase factors (weights per speed, kept). The transfer functions come from their
+pole-residue form (:func:`railride.response.modal_transfer`, checked against pivoted
+dense solves; the sparse elimination where the form is refused). The panels are halved
+until two successive results agree to ``rtol``, and the difference is the error
+estimate (``docs/performance.md``, "One design").
 
 References
 ----------
@@ -550,6 +556,23 @@ def _sub_basis(n_sub: int) -> tuple[NDArray[np.float64], NDArray[np.float64],
     return t, w, basis
 
 
+#: Largest ``m n k`` of one matrix product of :func:`_small_products`: below the size
+#: from which a multi-threaded BLAS hands a product to threads (which, on a loaded
+#: machine, wait milliseconds for a processor).
+_BLAS_MNK = 32768
+
+
+def _small_products(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``a @ b`` by blocks of rows, each product below :data:`_BLAS_MNK`."""
+    rows = max(1, _BLAS_MNK // max(a.shape[1] * b.shape[1], 1))
+    if a.shape[0] <= rows:
+        return a @ b
+    out = np.empty((a.shape[0], b.shape[1]))
+    for i in range(0, a.shape[0], rows):
+        np.matmul(a[i : i + rows], b, out=out[i : i + rows])
+    return out
+
+
 def _build_rule(f_lo: float, f_hi: float, level: int, speed: float,
                 axles: tuple[float, ...], filtering: str, track: TrackSpectrum) -> _Rule:
     """The Filon rule of :func:`_filon_rule`, built."""
@@ -594,11 +617,12 @@ def _build_rule(f_lo: float, f_hi: float, level: int, speed: float,
                 phase = (np.conj(ea) if x_a[a] < 0 else ea) * (eb if x_a[b] < 0 else np.conj(eb))
                 np.multiply(base, phase.real, out=factors[1 + 2 * k])
                 np.multiply(base, phase.imag, out=factors[2 + 2 * k])
-        # the integrals against the Lagrange basis (einsum: no threaded BLAS)
-        wq = np.einsum("kps,sj->kpj", factors, basis)
+        # the integrals against the Lagrange basis
+        wq = _small_products(factors.reshape(-1, basis.shape[0]), basis).reshape(
+            factors.shape[0], sel.size, _GAUSS_ORDER)
         weights[0, sel] = wq[0]
         weights[1:, sel] = wq[1::2] + 1j * wq[2::2]
-    weights = weights.reshape(1 + len(keys), -1)
+    per_node = weights.reshape(1 + len(keys), -1)  # (1 + K, F)
     n_axle = x_a.size
     if filtering == "geometric":
         herm = np.empty((f.size, n_axle, n_axle), dtype=complex)
@@ -606,14 +630,14 @@ def _build_rule(f_lo: float, f_hi: float, level: int, speed: float,
             for b in range(n_axle):
                 d = float(spacing[a, b])
                 if d > 0:
-                    herm[:, a, b] = weights[1 + keys.index(d)]
+                    herm[:, a, b] = per_node[1 + keys.index(d)]
                 elif d < 0:
-                    herm[:, a, b] = np.conj(weights[1 + keys.index(-d)])
+                    herm[:, a, b] = np.conj(per_node[1 + keys.index(-d)])
                 else:
-                    herm[:, a, b] = weights[0]
+                    herm[:, a, b] = per_node[0]
     else:
         u = axle_inputs(2 * np.pi * f, speed, x_a, filtering)  # speed-independent
-        herm = weights[0][:, None, None] * u[:, :, None] * np.conj(u[:, None, :])
+        herm = per_node[0][:, None, None] * u[:, :, None] * np.conj(u[:, None, :])
     diagonal = np.ascontiguousarray(np.abs(np.diagonal(herm, axis1=1, axis2=2)))
     rule = _Rule(f=f, omega=2 * np.pi * f, hermitian=herm,
                  sub_omega=np.concatenate(sub_omega), sub_psd=np.concatenate(sub_psd),
