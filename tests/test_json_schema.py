@@ -72,6 +72,9 @@ CASES: dict[str, tuple[str, list[str]]] = {
     "study-flexible": ("study flexible", ["study", "flexible", "--bending-hz", "8:10:2",
                                           "--speed-kmh", "120:160:2", "--out",
                                           "{tmp}/flexible"]),
+    "export": ("export", ["export", "--out", "{tmp}/vehicle.mat"]),
+    "export-track": ("export", ["export", "--out", "{tmp}/vehicle.json", "--speed-kmh",
+                                "200", "--pade-order", "2", "--f-max", "20"]),
 }
 
 #: Cases whose output carries a key that only some options give, and that key.
@@ -85,6 +88,7 @@ OPTIONAL_KEYS = {
     "paper": ["band_study"],
     "simulate-comfort": ["comfort"],
     "sensitivity": ["warnings"],
+    "export-track": ["speed_kmh", "pade_order", "pade_rms_error", "shaping_fit_error_db"],
 }
 
 

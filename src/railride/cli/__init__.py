@@ -7,6 +7,7 @@ usage errors), no traceback, and no file written.
 
 from . import app as _app  # noqa: F401
 from . import comfort as _comfort  # noqa: F401  (registers the commands)
+from . import control as _control  # noqa: F401
 from . import core as _core  # noqa: F401
 from . import design as _design  # noqa: F401
 from . import plot as _plot  # noqa: F401

@@ -553,6 +553,42 @@ class StudyFlexibleOutput(_BandOutput):
         description="Files written (flexible_study.csv, flexible_study.png).")
 
 
+class ExportOutput(_BandOutput):
+    """railride export --json: the state-space file written, and with --speed-kmh the
+    track model's errors."""
+
+    file: str = Field(description="The file written (--out).")
+    format: Literal["mat", "npz", "json"] = Field(description="Its format.")
+    states: list[str] = Field(description="Names of the states, in order.")
+    inputs: list[str] = Field(description="Names of the inputs: u1..u4 axle displacements "
+                              "[m], du1..du4 their rates [m/s], f1, f2 actuator forces [N].")
+    outputs: list[str] = Field(description="Names of the outputs, in order.")
+    output_units: list[str] = Field(description="SI unit of each output.")
+    speed_kmh: float | None = _absent_unless("Speed of the track model [km/h] (absent "
+                                             "unless --speed-kmh).")
+    pade_order: int | None = _absent_unless("Order of the Padé approximant of each axle "
+                                            "delay (absent unless --speed-kmh).")
+    track_states: int | None = _absent_unless("States of the track model (absent unless "
+                                              "--speed-kmh).")
+    shaping_fit_error_db: float | None = _absent_unless(
+        "RMS of 10 log10(|H|^2 / G) of the shaping filter over the band [dB] (absent "
+        "unless --speed-kmh).")
+    shaping_variance_error: float | None = _absent_unless(
+        "Relative error of the track variance over the band of the shaping filter [-] "
+        "(absent unless --speed-kmh).")
+    pade_orders: list[int] | None = _absent_unless(
+        "The Padé orders of the error rows (absent unless --speed-kmh).")
+    exact_rms: list[float] | None = _absent_unless(
+        "RMS of each output with the exact axle delays over the band [output unit] "
+        "(absent unless --speed-kmh).")
+    pade_rms_error: list[list[float]] | None = _absent_unless(
+        "(RMS with Padé delays - exact RMS) / exact RMS [-], one row per Padé order, one "
+        "column per output (absent unless --speed-kmh).")
+    pade_difference_rms: list[list[float]] | None = _absent_unless(
+        "RMS of the difference of the Padé and exact responses over the exact RMS [-], "
+        "same layout (absent unless --speed-kmh).")
+
+
 # -- the error ----------------------------------------------------------------------------
 
 
@@ -589,6 +625,7 @@ OUTPUTS: dict[str, type[_Versions]] = {
     "sensitivity": SensitivityOutput,
     "study comfort-map": StudyComfortMapOutput,
     "study flexible": StudyFlexibleOutput,
+    "export": ExportOutput,
 }
 
 
