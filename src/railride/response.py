@@ -401,12 +401,26 @@ _SCRATCH_MAX_BYTES = 1 << 22
 
 
 def scratch(name: str, shape: tuple[int, ...], dtype: type = complex) -> NDArray[Any]:
-    """An uninitialised array of ``shape`` in a buffer kept per thread and ``name``, for
-    intermediate results that do not leave the function using them.
+    """An uninitialised array in a buffer kept per thread and name, for intermediate
+    results that do not leave the function using them.
 
     Fresh memory costs a page fault per 4 kB the first time it is written (several
     microseconds each on a virtual machine); a kept buffer does not. Buffers above 4 MB
-    are not kept.
+    are not kept. A later request of the same ``name`` in the same thread overwrites it.
+
+    Parameters
+    ----------
+    name : str
+        The buffer's name (one per use that may be alive at the same time).
+    shape : tuple of int
+        Shape of the array.
+    dtype : type
+        Its element type.
+
+    Returns
+    -------
+    ndarray
+        A view of the buffer (a new array above 4 MB).
     """
     dt = np.dtype(dtype)
     n = int(np.prod(shape))

@@ -403,10 +403,6 @@ def _gauss_nodes(e: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[n
     return nodes, weights
 
 
-#: Largest quadrature kept by the caches below [nodes]: about 10 MB a speed.
-_CACHE_MAX_NODES = 100_000
-
-
 @functools.lru_cache(maxsize=64)
 def _cached_nodes(
     f_lo: float, f_hi: float, max_width: float, level: int
@@ -467,11 +463,12 @@ _SECONDS_PER_NODE_DOF = 1e-6
 _BYTES_PER_NODE = 160
 
 
-def _check_quadrature_work(n_nodes: float, n_design: int, n_dof: int) -> None:
+def _check_quadrature_work(n_nodes: float, n_design: int, n_dof: int,
+                           bytes_per_node: float = _BYTES_PER_NODE) -> None:
     check_work(
         f"the RMS quadrature over the band ({n_nodes:.3g} nodes"
         + (f" for {n_design} designs)" if n_design > 1 else ")"),
-        n_bytes=n_nodes * _BYTES_PER_NODE,
+        n_bytes=n_nodes * bytes_per_node,
         seconds=n_nodes * n_design * n_dof * _SECONDS_PER_NODE_DOF,
         change="narrow the band (--f-max, --lambda-min) or lower the speed",
     )
@@ -506,9 +503,10 @@ _SUB_ORDER = 16
 _SUB_CYCLES = 1.0
 #: Relative rounding of the quadrature (products, sums): the smallest error reported.
 _ROUNDING = 64 * float(np.finfo(float).eps)
-#: Filon rules kept (per band limits, level, speed and axle spacings): about 0.1 MB each at
-#: the levels one design needs.
+#: Filon rules kept (per band limits, level, speed, axles and filtering mode), each of at
+#: most _RULE_CACHE_MAX_BYTES (about 0.1-0.2 MB at the levels one design needs).
 _RULE_CACHE_SIZE = 32
+_RULE_CACHE_MAX_BYTES = 1 << 20
 _SUB_X, _SUB_W = np.polynomial.legendre.leggauss(_SUB_ORDER)
 #: ``legvander(t, 7) @ _TO_LAGRANGE``: the Lagrange basis of the 8 Gauss nodes at ``t``.
 _TO_LAGRANGE = np.linalg.inv(np.polynomial.legendre.legvander(_LEGENDRE[0], _GAUSS_ORDER - 1))
@@ -665,7 +663,7 @@ def _filon_rule(f_lo: float, f_hi: float, level: int, speed: float,
                     _RULES.move_to_end(key)
             return rule
     rule = _build_rule(*key, track)
-    if rule.f.size <= _CACHE_MAX_NODES:
+    if rule.hermitian.nbytes <= _RULE_CACHE_MAX_BYTES:
         with _RULES_LOCK:
             _RULES[key] = rule
             while len(_RULES) > _RULE_CACHE_SIZE:
@@ -722,7 +720,7 @@ def _plan(limits: tuple[float, float], levels: Sequence[int], speed: float,
                  sub_psd=sub_psd)
     for arr in (omega, check, sub_omega, sub_psd):
         arr.flags.writeable = False
-    if omega.size <= _CACHE_MAX_NODES:
+    if sum(r.hermitian.nbytes for r in rules) <= 2 * _RULE_CACHE_MAX_BYTES:
         with _RULES_LOCK:
             _PLANS[key] = plan
             while len(_PLANS) > _PLAN_CACHE_SIZE:
@@ -730,11 +728,19 @@ def _plan(limits: tuple[float, float], levels: Sequence[int], speed: float,
     return plan
 
 
+#: Working memory of the Filon quadrature per node [bytes]: the weight matrices (16 bytes
+#: per pair of axles), the sub-nodes of the weights and the transfer functions of a chunk
+#: of designs (about twice what four axles need).
+_FILON_BYTES_PER_NODE = 1024
+
+
 def _check_levels(limits: tuple[float, float], levels: Sequence[int], n_design: int,
                   n_dof: int) -> None:
+    """Refuse a level whose quadrature would exceed the work limits
+    (:func:`railride.errors.check_work`), before anything is allocated."""
     for level in levels:
         _check_quadrature_work(node_count(limits[0], limits[1], _FILON_MAX_WIDTH, level),
-                               n_design, n_dof)
+                               n_design, n_dof, _FILON_BYTES_PER_NODE)
 
 
 def _axle_transfer(model: LinearModel, rows: NDArray[np.float64], omega: NDArray[np.float64],
