@@ -437,20 +437,28 @@ def legend_outside(ax: Axes, where: str = "right", **kwargs: Any) -> Any:
     """A legend beside the axes (``"right"``) or below them (``"below"``), never on the
     data; constrained layout makes room for it.
 
+    Below, the legend is the figure's (under every label of the axes) where ``ax`` is the
+    figure's only axes besides colour bars; otherwise it goes to the right.
+
     Parameters
     ----------
     ax : matplotlib.axes.Axes
     where : {"right", "below"}
     **kwargs
-        Passed to ``ax.legend``.
+        Passed to ``legend``.
 
     Returns
     -------
     matplotlib.legend.Legend
     """
-    if where == "below":
+    fig = ax.get_figure()
+    alone = fig is not None and [a for a in fig.get_axes()
+                                 if not hasattr(a, "_colorbar")] == [ax]
+    if where == "below" and alone and fig is not None:
         kwargs.setdefault("ncols", 3)
-        return ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), **kwargs)
+        handles, labels = ax.get_legend_handles_labels()
+        return fig.legend(handles, labels, loc="outside lower center", **kwargs)
+    kwargs.pop("ncols", None)
     return ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0,
                      **kwargs)
 
@@ -1378,9 +1386,11 @@ def plot_sweep_heatmap(
              SWEEP_LABELS.get(str(da.name), str(da.name)), **kwargs)
     if optimum and str(yname).startswith("zeta") and y.size > 2:
         best = y[np.nanargmin(z, axis=1)]
-        ax.plot(x, best, "w.-", lw=1.5, ms=6,
-                label=f"optimal {SWEEP_LABELS[str(yname)].split(' $')[0]} (grid minimum)",
-                mec="k", mew=0.4)
+        from matplotlib.patheffects import withStroke
+
+        ax.plot(x, best, "w.-", lw=1.5, ms=6, mec="k", mew=0.4,
+                path_effects=[withStroke(linewidth=2.6, foreground="0.15")],
+                label=f"optimal {SWEEP_LABELS[str(yname)].split(' $')[0]} (grid minimum)")
         legend_outside(ax, "below", ncols=1)
     ax.set_xlabel(SWEEP_LABELS.get(str(xname), str(xname)))
     ax.set_ylabel(SWEEP_LABELS.get(str(yname), str(yname)))
@@ -1593,9 +1603,10 @@ def plot_track_spectra(spectrum: TrackSpectrum, band: tuple[float, float],
     spatial frequency ``n`` [cycle/m] (``sigma^2 = int_0^inf G dn``, ``G = 2 S(2 pi n)``
     from railride's internal ``S``), wavelength on the top axis, log-log.
 
-    Each spectrum is drawn over the wavelengths its source states it for;
-    ``spectrum`` in black, bold over ``band``. Without ``ax`` the others are split into two
-    panels (the FRA classes; the rest), ``spectrum`` in both.
+    Each spectrum is drawn over the wavelengths its source states it for (one line for
+    spectra that are the same under two names); ``spectrum`` in black, bold over ``band``.
+    Without ``ax`` the others are split into two panels (the FRA classes; the rest),
+    ``spectrum`` in both.
 
     Parameters
     ----------
@@ -1647,13 +1658,16 @@ def plot_track_spectra(spectrum: TrackSpectrum, band: tuple[float, float],
         for j, (names, g, keep) in enumerate(drawn):
             a.loglog(n[keep], g, color=COLOURS[j % len(COLOURS)],
                      ls=LINESTYLES[j % len(LINESTYLES)], lw=1.1, label=" = ".join(names))
-        g = from_internal(spectrum.psd(omega), one_sided)
-        inside = (n >= n_lo) & (n <= n_hi)
-        if not inside.all():
+        lam_lo, lam_hi = spectrum.valid_wavelength_range
+        valid = (n >= 1 / lam_hi) & (n <= (np.inf if lam_lo == 0 else 1 / lam_lo))
+        g = np.where(valid, from_internal(spectrum.psd(omega), one_sided), np.nan)
+        inside = valid & (n >= n_lo) & (n <= n_hi)
+        if np.any(valid & ~inside):
             a.loglog(n, g, color="k", lw=0.8, ls=(0, (2, 2)),
                      label=f"{spectrum.name}, outside the band")
         a.loglog(n[inside], g[inside], color="k", lw=2.4, ls="-",
-                 label=f"{spectrum.name} over the band" if not inside.all() else spectrum.name)
+                 label=f"{spectrum.name} over the band" if np.any(valid & ~inside)
+                 else spectrum.name)
         a.set_xlim(float(n[0]), float(n[-1]))
         a.set_xlabel("spatial frequency n [cycle/m]")
         top = a.secondary_xaxis("top", functions=(_reciprocal, _reciprocal))
