@@ -45,7 +45,7 @@ from .optimize import (
     _optimum,
     _run_searches,
 )
-from .response import axle_inputs, output_rows, transfer_inputs
+from .response import axle_inputs, axle_transfer, output_rows
 from .spectra import PAPER_BAND, Band, quadrature_nodes
 from .track import DumitriuSpectrum, TrackSpectrum, paper_track
 from .vehicle import Vehicle, paper_vehicle
@@ -255,9 +255,13 @@ def _figure8_local_maximum(
 
 class _SpeedTable:
     """The RMS of one design at car body points over many speeds, as :func:`rms` gives
-    it speed by speed (the same nodes, weights and convergence test), the transfer
-    functions of every speed's nodes solved in a few large batches and kept for the
-    weightings that follow.
+    it speed by speed (the same nodes, weights and convergence test).
+
+    The axle transfer functions do not depend on speed, and the speeds' nodes are for
+    the most part the same (the panels below the widest are shared): they are solved
+    once on the union of the nodes asked for together, for a basis of the output rows
+    (two rows for a rigid car body), and combined with each speed's axle inputs; the
+    ``|h|^2`` at each speed and level are kept for the weightings that follow.
 
     Parameters
     ----------
@@ -275,42 +279,50 @@ class _SpeedTable:
         self.x = np.atleast_1d(np.asarray(x, dtype=float))
         self.track = paper_track() if track is None else track
         self.model = build_model(vehicle)
-        self.rows = output_rows(self.model, vehicle, x, False)
+        rows = output_rows(self.model, vehicle, x, False)
+        self.n_out = rows.shape[0]
+        # rows = C B with B a basis of the rows' span
+        u, sv, vt = np.linalg.svd(rows, full_matrices=False)
+        k = max(1, int(np.sum(sv > 1e-12 * sv[0])))
+        self.basis, self.combination = vt[:k], u[:, :k] * sv[:k]
         #: (speed [km/h], level) -> (nodes [Hz], 2 w omega^4 G [weights], |h|^2 (N, O))
         self._power: dict[tuple[float, int], tuple[NDArray[np.float64], NDArray[np.float64],
                                                    NDArray[np.float64]]] = {}
 
     def _solve(self, keys: list[tuple[float, int]]) -> None:
-        """Fill ``_power`` for ``(speed, level)`` pairs, in batches of about 40 000 nodes."""
+        """Fill ``_power`` for the ``(speed [km/h], level)`` pairs ``keys``."""
         todo = [k for k in dict.fromkeys(keys) if k not in self._power]
-        batch: list[tuple[tuple[float, int], NDArray[np.float64], NDArray[np.float64],
-                          NDArray[np.complex128]]] = []
-
-        def flush() -> None:
-            if not batch:
-                return
-            omega = np.concatenate([2 * np.pi * f for _, f, _, _ in batch])
-            u = np.concatenate([uk for _, _, _, uk in batch])
-            h = transfer_inputs(self.model, self.rows, omega, u)
-            p = h.real**2 + h.imag**2
-            i0 = 0
-            for key, f, w, _ in batch:
-                self._power[key] = (f, w, p[i0 : i0 + f.size])
-                i0 += f.size
-            batch.clear()
-
+        if not todo:
+            return
+        axles = self.model.axle_positions
+        nodes = []
         for kmh, level in todo:
             speed = kmh / 3.6
             lo, hi = self.band.limits(speed, self.track)
-            max_width = _max_width(speed, self.model.axle_positions, "geometric")
-            f, w = quadrature_nodes(lo, hi, max_width, level)
+            nodes.append(quadrature_nodes(lo, hi, _max_width(speed, axles, "geometric"),
+                                          level))
+        union, inverse = np.unique(np.concatenate([f for f, _ in nodes]),
+                                   return_inverse=True)
+        t = axle_transfer(self.model, self.basis, 2 * np.pi * union)  # (F, k, A)
+        i0 = 0
+        for (kmh, level), (f, w) in zip(todo, nodes, strict=True):
+            speed = kmh / 3.6
+            idx = inverse[i0 : i0 + f.size]
+            i0 += f.size
             om = 2 * np.pi * f
+            u = axle_inputs(om, speed, axles)  # (N, A)
+            tk = t[idx]
+            g = tk[:, :, 0] * u[:, None, 0]
+            for a in range(1, u.shape[1]):
+                g += tk[:, :, a] * u[:, None, a]  # the basis outputs, (N, k)
+            p = np.empty((f.size, self.n_out))
+            for o, c in enumerate(self.combination):
+                h = c[0] * g[:, 0]
+                for j in range(1, c.size):
+                    h += c[j] * g[:, j]
+                p[:, o] = h.real**2 + h.imag**2
             weight = 2.0 * w * om**4 * self.track.psd_angular_frequency(om, speed)
-            batch.append(((kmh, level), f, weight,
-                          axle_inputs(om, speed, self.model.axle_positions)))
-            if sum(b[1].size for b in batch) >= 40_000:
-                flush()
-        flush()
+            self._power[(kmh, level)] = (f, weight, p)
 
     def rms(self, speeds_kmh: NDArray[np.float64], weightings: Any = (None,),
             rtol: float = 1e-6, max_level: int = 7) -> list[NDArray[np.float64]]:
@@ -318,7 +330,7 @@ class _SpeedTable:
         weighting) at the speeds ``speeds_kmh`` [km/h]: at each speed the first level at
         which every point changes by less than ``rtol`` from the level below."""
         speeds = [float(s) for s in speeds_kmh]
-        out = [np.empty((len(speeds), self.rows.shape[0])) for _ in weightings]
+        out = [np.empty((len(speeds), self.n_out)) for _ in weightings]
         self._solve([(s, lv) for s in speeds for lv in (0, 1)])
         for j, wfun in enumerate(weightings):
             for i, s in enumerate(speeds):
