@@ -6,6 +6,14 @@ leading bogie, or at any ``x``. The search is continuous: the RMS is evaluated o
 damping ratios in one batch (the curve behind the optimum), the best grid point brackets
 the minimum, and a bounded Brent search on the same converged quadrature refines it.
 
+The quadrature is Gauss-Legendre on panels of 4 % of the frequency (at most a quarter of
+the geometric filter's shortest period), halved level by level until the least damped
+grid design changes by less than ``rtol``. Every design on the line of one damping ratio
+is evaluated from one elimination of the least damped design per node (Woodbury's
+identity on the low-rank change of the damping, below :func:`_design`), so that a grid
+point or a step of the search costs a few products per node; the Brent search is that of
+``scipy.optimize.minimize_scalar(method="bounded")``, step for step.
+
 References
 ----------
 .. [1] M. Dumitriu, "Vertical suspension damping optimization on the running behaviour

@@ -538,8 +538,19 @@ def _comfort_map(table: _SpeedTable, speeds_kmh: NDArray[np.float64]) -> Any:
 def band_study(bands: dict[str, Band] | None = None) -> dict[str, dict[str, dict[int, float]]]:
     """Optimal damping ratios of the paper for several bands (how the choice moves them).
 
-    Returns ``{band label: {group: {speed_kmh: optimum}}}`` for the primary optima and
-    the secondary optima above the bogie with filtering (the most band-sensitive group).
+    Parameters
+    ----------
+    bands : dict of str to Band, optional
+        The bands by label; default the eight of ``docs/band.md`` (upper limits 20 to
+        100 Hz, shortest wavelengths 1 to 2 m, and 1.5-100 m).
+
+    Returns
+    -------
+    dict
+        ``{band label: {group: {speed_kmh: optimum}}}``: the primary optima and the
+        secondary optima above the bogie with filtering (the most band-sensitive group),
+        damping ratios [-] at 120, 180 and 240 km/h, each the one
+        ``optimal_damping(..., band=band, band_sensitivity=False)`` finds.
     """
     if bands is None:
         bands = {
