@@ -674,9 +674,10 @@ def _filon_rule(f_lo: float, f_hi: float, level: int, speed: float,
 @dataclass(frozen=True)
 class _Plan:
     """The rules of several levels side by side (read-only arrays): all their nodes
-    ``omega``, level ``i`` at ``omega[starts[i]:starts[i + 1]]``, the check nodes of the
-    transfer functions (spread over the finest level, its highest included) and the
-    sub-nodes and track PSD of every rule (for the reuse test of :func:`_filon_rule`)."""
+    ``omega`` and weight matrices ``hermitian``, level ``i`` at ``[starts[i]:starts[i +
+    1]]``, the check nodes of the transfer functions (spread over the finest level, its
+    highest included) and the sub-nodes and track PSD of every rule (for the reuse test
+    of :func:`_filon_rule`)."""
 
     rules: tuple[_Rule, ...]
     omega: NDArray[np.float64]
@@ -684,6 +685,7 @@ class _Plan:
     check: NDArray[np.intp]
     sub_omega: NDArray[np.float64]
     sub_psd: NDArray[np.float64]
+    hermitian: NDArray[np.complex128]
 
 
 _PLANS: OrderedDict[tuple[Any, ...], _Plan] = OrderedDict()
@@ -712,15 +714,17 @@ def _plan(limits: tuple[float, float], levels: Sequence[int], speed: float,
     check = starts[-2] + np.unique(np.linspace(0, last - 1, 8).round().astype(np.intp))
     if len(rules) == 1:
         omega, sub_omega, sub_psd = rules[0].omega, rules[0].sub_omega, rules[0].sub_psd
+        herm = rules[0].hermitian
     else:
         omega = np.concatenate([r.omega for r in rules])
         sub_omega = np.concatenate([r.sub_omega for r in rules])
         sub_psd = np.concatenate([r.sub_psd for r in rules])
+        herm = np.concatenate([r.hermitian for r in rules])
     plan = _Plan(rules=rules, omega=omega, starts=starts, check=check, sub_omega=sub_omega,
-                 sub_psd=sub_psd)
-    for arr in (omega, check, sub_omega, sub_psd):
+                 sub_psd=sub_psd, hermitian=herm)
+    for arr in (omega, check, sub_omega, sub_psd, herm):
         arr.flags.writeable = False
-    if sum(r.hermitian.nbytes for r in rules) <= 2 * _RULE_CACHE_MAX_BYTES:
+    if herm.nbytes <= 2 * _RULE_CACHE_MAX_BYTES:
         with _RULES_LOCK:
             _PLANS[key] = plan
             while len(_PLANS) > _PLAN_CACHE_SIZE:
@@ -772,8 +776,9 @@ def _filon_mean_squares(
 ) -> tuple[list[NDArray[np.float64]], list[NDArray[np.float64]], list[int], float]:
     """Mean squares ``(1/pi) int omega^4 G |W|^2 |H|^2 domega`` [(m/s^2)^2], shape
     ``(*B, n_out)``, on each of ``levels`` (the transfer functions at all their nodes at
-    once); their scales, the same integrals of ``sum_a |T_a|^2`` (no cancellation between
-    the axles: the size of the rounding of a mean square that the filter cancels); the
+    once); their scales, the same integrals of ``sum_a |T_a|^2`` on the finest level (no
+    cancellation between the axles: the size of the rounding of a mean square that the
+    filter cancels); the
     node count of each level; and the largest relative deviation of the transfer
     functions from pivoted dense solves at the check nodes. The pole-residue form of
     the transfer functions is used where it deviates from those solves by at most
@@ -800,20 +805,22 @@ def _filon_mean_squares(
         sub = flat if per >= n_design else _slice(flat, d0, min(d0 + per, n_design))
         t, dev = _axle_transfer(sub, rows, omega, plan.check, modal_rtol)  # (D, F, O, A)
         deviation = max(deviation, dev)
-        for i, r in enumerate(plan.rules):
-            sl = slice(int(starts[i]), int(starts[i + 1]))
-            ti = t[:, sl]
-            y = np.matmul(ti, r.hermitian, out=scratch("quadratic", ti.shape))
-            if w2 is not None:
-                y *= w2[sl, None, None]
-            ms = (np.einsum("dfoa,dfoa->do", y.real, ti.real)
-                  + np.einsum("dfoa,dfoa->do", y.imag, ti.imag))
-            out[d0 : d0 + ms.shape[0], :, i] = ms
-            power = np.square(ti.real, out=scratch("power", ti.shape, float))
-            power += np.square(ti.imag, out=scratch("power2", ti.shape, float))
-            if w2 is not None:
-                power *= w2[sl, None, None]
-            scales[d0 : d0 + ms.shape[0], :, i] = np.einsum("dfoa,fa->do", power, r.diagonal)
+        d1 = d0 + t.shape[0]
+        # per node Re(T H T^H) for every output, all levels at once
+        y = np.matmul(t, plan.hermitian, out=scratch("quadratic", t.shape))
+        if w2 is not None:
+            y *= w2[:, None, None]
+        node = np.einsum("dfoa,dfoa->dof", y.real, t.real)
+        node += np.einsum("dfoa,dfoa->dof", y.imag, t.imag)
+        out[d0:d1] = np.add.reduceat(node, starts[:-1], axis=2)
+        # the scales, on the finest level (the one of the convergence test) only
+        sl = slice(starts[-2], starts[-1])
+        ti = t[:, sl]
+        power = np.square(ti.real, out=scratch("power", ti.shape, float))
+        power += np.square(ti.imag, out=scratch("power2", ti.shape, float))
+        if w2 is not None:
+            power *= w2[sl, None, None]
+        scales[d0:d1] = np.einsum("dfoa,fa->do", power, plan.rules[-1].diagonal)[..., None]
     np.maximum(out, 0.0, out=out)  # a mean square the filter cancels may round below 0
     shape = (*batch, rows.shape[0])
     values = [out[..., i].reshape(shape) for i in range(len(levels))]
