@@ -415,3 +415,30 @@ def test_searches_run_in_step_give_each_ones_result():
     alone = [_minimize_bounded(f, b, 1e-5) for f, b in fns]
     assert together == alone
     assert batches[0] == len(fns)  # the first evaluations in one batch
+
+
+def test_line_in_node_chunks_and_solved_design_by_design_give_the_same_values(monkeypatch):
+    import railride.optimize as opt_module
+    from railride.model import build_model
+    from railride.response import axle_inputs, output_rows
+
+    v = paper_vehicle()
+    model = build_model(v)
+    rows = output_rows(model, v, [0.0, v.a2], bogie_pitch=True)
+    omega = 2 * np.pi * np.linspace(0.1, 40.0, 5003)
+    u = axle_inputs(omega, KMH[180], model.axle_positions)
+    zs = np.array([0.05, 0.2, 0.9])
+    for varies in ("primary", "secondary"):
+        whole = opt_module._line(v, varies, rows, omega, u, 0.05).power(zs)
+        with monkeypatch.context() as mp:
+            mp.setattr(opt_module, "_LINE_NODES", 1000)  # 6 eliminations of <= 1000 nodes
+            chunked = opt_module._line(v, varies, rows, omega, u, 0.05).power(zs)
+        np.testing.assert_array_equal(chunked, whole)  # node by node: the same arithmetic
+        with monkeypatch.context() as mp:  # no rational form: one solve per design
+            mp.setattr(opt_module, "_affine_damping", lambda *a: None)
+            direct = opt_module._line(v, varies, rows, omega, u, 0.05)
+            assert direct.num is None
+            # |h|^2 node by node, to rounding of the largest (near a filter zero the
+            # values are 1e-12 of it)
+            np.testing.assert_allclose(direct.power(zs), whole, rtol=LINE_RTOL,
+                                       atol=LINE_RTOL * float(whole.max()))

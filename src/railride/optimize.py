@@ -657,15 +657,38 @@ def _batch_matmul(a: NDArray[np.complex128], b: NDArray[np.complex128]
     return out
 
 
+#: Nodes of one elimination of :func:`_line` (its arrays stay within a few tens of MB).
+_LINE_NODES = 32_768
+
+
 def _line(vehicle: Vehicle, varies: str, rows: NDArray[np.float64],
           omega: NDArray[np.float64], u: NDArray[np.complex128], z0: float) -> _Line:
     """The :class:`_Line` of ``vehicle`` along ``varies`` about ``z0`` on the nodes
     ``omega`` [rad/s] with axle inputs ``u`` ``(N, A)``."""
-    from .linalg import solve_pattern
-
-    found = _affine_damping(vehicle, varies, float(z0))
+    try:
+        found = _affine_damping(vehicle, varies, float(z0))
+    except TypeError:  # a vehicle that cannot be a key of the cache
+        found = _affine_damping.__wrapped__(vehicle, varies, float(z0))
     if found is None:
         return _Line(vehicle, varies, rows, omega, u, z0)
+    parts = [_line_coefficients(found, rows, omega[i : i + _LINE_NODES],
+                                u[i : i + _LINE_NODES])
+             for i in range(0, omega.size, _LINE_NODES)]
+    h0, num, den = (np.concatenate([part[k] for part in parts], axis=-1) for k in range(3))
+    return _Line(vehicle, varies, rows, omega, u, z0,
+                 (np.ascontiguousarray(h0.real), np.ascontiguousarray(h0.imag)),
+                 (np.ascontiguousarray(num.real), np.ascontiguousarray(num.imag)),
+                 (np.ascontiguousarray(den.real), np.ascontiguousarray(den.imag)))
+
+
+def _line_coefficients(
+    found: tuple[LinearModel, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
+    rows: NDArray[np.float64], omega: NDArray[np.float64], u: NDArray[np.complex128],
+) -> tuple[NDArray[np.complex128], NDArray[np.complex128], NDArray[np.complex128]]:
+    """``(h0, num, den)`` of :class:`_Line` (complex) on the nodes ``omega`` [rad/s] with
+    the axle inputs ``u``, from :func:`_affine_damping`'s ``found``."""
+    from .linalg import solve_pattern
+
     mr, um, gc, gu = found
     n, p, n_f = um.shape[0], um.shape[1], omega.size
     w2 = omega**2
@@ -724,11 +747,7 @@ def _line(vehicle: Vehicle, varies: str, rows: NDArray[np.float64],
     for j in range(1, p):
         bv = den[j] * v - np.einsum("pqf,qf->pf", k, bv)
         num.append(np.einsum("opf,pf->of", ry, bv))
-    nm, dn = np.stack(num), np.stack(den)
-    return _Line(vehicle, varies, rows, omega, u, z0,
-                 (np.ascontiguousarray(h0.real), np.ascontiguousarray(h0.imag)),
-                 (np.ascontiguousarray(nm.real), np.ascontiguousarray(nm.imag)),
-                 (np.ascontiguousarray(dn.real), np.ascontiguousarray(dn.imag)))
+    return h0, np.stack(num), np.stack(den)
 
 
 class _LineQuadrature:
