@@ -56,13 +56,13 @@ KNOWN_VIOLATIONS: dict[str, set[str]] = {
     "railride.app.form.initial_values": {"PR01", "RT01"},
     "railride.app.form.parse_points": {"PR01", "RT01"},
     "railride.app.form.track_choices": {"RT01"},
+    # railride.app.page
+    "railride.app.page.Explorer.values": {"RT01"},
     # railride.design
-    "railride.design.RobustResult.plot": {"PR01", "RT01"},
     "railride.design.SobolResult.instability": {"RT01"},
     "railride.design.SobolResult.plot": {"PR01", "RT01"},
     "railride.design.pareto_front": {"PR01", "RT01"},
     "railride.design.pareto_nsga2": {"PR01", "RT01"},
-    "railride.design.robust_damping": {"PR01", "RT01"},
     # railride.optimize
     "railride.optimize.OptimumResult.plot": {"PR01", "RT01"},
     "railride.optimize.optimal_damping": {"RT01"},
@@ -75,7 +75,6 @@ KNOWN_VIOLATIONS: dict[str, set[str]] = {
     "railride.reproduction.Row.ok": {"GL08"},
     "railride.reproduction.Row.published_text": {"GL08"},
     "railride.reproduction.Row.verdict": {"GL08"},
-    "railride.reproduction.band_study": {"PR01", "RT01"},
     # railride.response
     "railride.response.FrequencyResponse.plot": {"PR01", "RT01"},
     "railride.response.frequency_response": {"RT01"},
