@@ -520,12 +520,13 @@ def figure_processes(monkeypatch, tmp_path):
     return _PaperFigures, tmp_path
 
 
-@pytest.mark.parametrize("parallel", [True, False])
-def test_paper_figures_drawn_in_other_processes_or_here(figure_processes, parallel):
+@pytest.mark.parametrize("workers", [1, 2, 3])
+def test_paper_figures_drawn_in_other_processes_or_here(figure_processes, workers):
     import os
 
     cls, out = figure_processes
-    figures = cls(out, parallel)
+    parallel = workers > 1
+    figures = cls(out, workers)
     for fn, args in figures._paper_jobs("railride.paper.pending"):
         if "railride.paper.pending" not in args:
             figures.submit(fn, args)
@@ -544,7 +545,7 @@ def test_paper_figures_drawn_in_other_processes_or_here(figure_processes, parall
 
 def test_paper_figures_error_raised_here(figure_processes):
     cls, out = figure_processes
-    figures = cls(out, True)
+    figures = cls(out, 2)
     figures.submit(_failing_job, (out / "x.png",))
     with pytest.raises(ValueError, match="no figure for"):
         figures.wait()
@@ -556,7 +557,7 @@ def test_paper_figures_left_by_a_dead_process_are_drawn_here(figure_processes):
     import os
 
     cls, out = figure_processes
-    figures = cls(out, True)
+    figures = cls(out, 2)
     first = figures.submit(_dying_job, (out / "x.txt", os.getpid()))
     second = figures.submit(_dying_job, (out / "y.txt", os.getpid()))  # both processes die
     done = figures.wait()
@@ -582,7 +583,7 @@ def test_paper_figures_stopped_on_an_error_end_both_processes(figure_processes):
     import time
 
     cls, out = figure_processes
-    figures = cls(out, True)
+    figures = cls(out, 2)
     for name in ("p1", "p2"):  # one for each process
         figures.submit(_slow_job, (out / f"{name}.txt", out / f"{name}.pid"))
     deadline = time.monotonic() + 20

@@ -526,24 +526,37 @@ def _plot_comfort_map(cmap: Any, path: Path) -> Path:
 _PENDING = "railride.paper.pending"
 
 
+#: Most processes drawing the paper's figures (eight jobs of 0.2-1 s each).
+_MAX_DRAWING = 4
+
+
 class _PaperFigures:
-    """The figures of ``railride paper`` drawn by two processes while the numbers are
+    """The figures of ``railride paper`` drawn by other processes while the numbers are
     computed.
 
-    :meth:`start` forks a worker at once, which imports matplotlib, forks a second
-    (sharing that import) and draws the figures that need no number (Figures 2-4); the
-    others are drawn as :meth:`submit_reproduction` and :meth:`submit` hand them over;
-    :meth:`wait` returns every file. A job that fails, or whose process dies, is drawn
-    again in this process, so that its error is raised here. With one processor, or
-    without ``fork``, every figure is drawn here, in :meth:`wait`.
+    :meth:`start` forks a worker at once, which imports matplotlib, forks the others
+    (sharing that import: one process for each processor, 2 to :data:`_MAX_DRAWING`) and
+    draws the figures that need no number (Figures 2-4); the others are drawn as
+    :meth:`submit_reproduction` and :meth:`submit` hand them over; :meth:`wait` returns
+    every file. A job that fails, or whose process dies, is drawn again in this process,
+    so that its error is raised here. With one processor (``workers`` 1), or without
+    ``fork``, every figure is drawn here, in :meth:`wait`.
+
+    Parameters
+    ----------
+    out : Path
+        The directory of the figures.
+    workers : int
+        Processes drawing; 1: none, all drawn in this one.
     """
 
-    def __init__(self, out: Path, parallel: bool) -> None:
+    def __init__(self, out: Path, workers: int) -> None:
         self.out = out
         self.jobs: list[tuple[Any, tuple[Any, ...]]] = []
         self.done: dict[int, list[Path]] = {}
         self.process: Any = None
-        if parallel:
+        self.workers = workers
+        if workers > 1:
             import multiprocessing
             import os
             import sys
@@ -555,7 +568,8 @@ class _PaperFigures:
             sys.stdout.flush()
             sys.stderr.flush()
             self.process = ctx.Process(target=_figure_worker,
-                                       args=(self.tasks, self.results, os.getpid(), True))
+                                       args=(self.tasks, self.results, os.getpid(),
+                                             workers - 1))
             self.process.start()
 
     @classmethod
@@ -564,9 +578,10 @@ class _PaperFigures:
         import multiprocessing
         import os
 
-        parallel = ((os.cpu_count() or 1) > 1
-                    and "fork" in multiprocessing.get_all_start_methods())
-        self = cls(out, parallel)
+        workers = min(os.cpu_count() or 1, _MAX_DRAWING)
+        if "fork" not in multiprocessing.get_all_start_methods():
+            workers = 1
+        self = cls(out, workers)
         for fn, args in self._paper_jobs(_PENDING):
             if not any(a is _PENDING for a in args):
                 self.submit(fn, args)
@@ -599,7 +614,7 @@ class _PaperFigures:
     def wait(self) -> dict[int, list[Path]]:
         """Every job's files by job number."""
         if self.process is not None:
-            for _ in range(2):
+            for _ in range(self.workers):
                 self.tasks.put(None)  # one stop for each drawing process
             while len(self.done) < len(self.jobs):
                 if self.results.empty():
@@ -620,7 +635,7 @@ class _PaperFigures:
     def stop(self) -> None:
         """End the drawing processes where :meth:`wait` has not (an error here)."""
         if self.process is not None:
-            self.process.terminate()  # the worker ends its second one first
+            self.process.terminate()  # the first worker ends the others first
             self.process.join()
             self.process = None
 
@@ -639,12 +654,13 @@ def _write_all(rep: Any, out: Path) -> list[Path]:
     return write_all(rep, out, workers=1)
 
 
-def _figure_worker(tasks: Any, results: Any, parent: int, first: bool) -> None:
+def _figure_worker(tasks: Any, results: Any, parent: int, others: int) -> None:
     """Draw the jobs ``(number, function, arguments)`` of ``tasks`` until a ``None``,
     putting ``(number, paths)`` on ``results`` (``paths`` ``None`` where the job failed).
 
-    The ``first`` worker imports matplotlib and then forks the second, and ends it when
-    it is ended itself; either stops when its parent ``parent`` (a process id) has gone.
+    With ``others`` > 0 (the first worker) import matplotlib, then fork ``others`` more
+    workers, and end them when ended; every worker stops when its parent ``parent`` (a
+    process id) has gone.
     """
     import os
     import queue
@@ -652,23 +668,27 @@ def _figure_worker(tasks: Any, results: Any, parent: int, first: bool) -> None:
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the command's process handles ^C
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    if first:  # imported once, before the fork
+    forked: list[Any] = []
+    if others > 0:  # imported once, before the forks
         import importlib
+        import multiprocessing
 
         import matplotlib
 
         matplotlib.use("Agg", force=False)
         importlib.import_module("matplotlib.pyplot")
         importlib.import_module("railride.paper_figures")
-        import multiprocessing
-
-        second = multiprocessing.get_context("fork").Process(
-            target=_figure_worker, args=(tasks, results, os.getpid(), False), daemon=True)
-        second.start()
+        ctx = multiprocessing.get_context("fork")
+        for _ in range(others):
+            forked.append(ctx.Process(target=_figure_worker,
+                                      args=(tasks, results, os.getpid(), 0), daemon=True))
+            forked[-1].start()
 
         def end(*_: Any) -> None:
-            second.terminate()
-            second.join(5.0)
+            for p in forked:
+                p.terminate()
+            for p in forked:
+                p.join(5.0)
             os._exit(1)
 
         signal.signal(signal.SIGTERM, end)
@@ -687,8 +707,8 @@ def _figure_worker(tasks: Any, results: Any, parent: int, first: bool) -> None:
         except Exception:  # drawn again by the command's process, which reports it
             paths = None
         results.put((i, paths))
-    if first:
-        second.join()
+    for p in forked:
+        p.join()
 
 
 def _class(n: float) -> str:
