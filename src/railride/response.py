@@ -560,10 +560,8 @@ def pole_residue(model: LinearModel, rows: NDArray[np.float64]) -> PoleResidue |
             return None
         a_mat, b0, b1, im, il = first
         nm, nl, ns = im.size, il.size, a_mat.shape[-1]
-    if not np.all(np.isfinite(a_mat)):
-        return None
     try:
-        lam, vec = np.linalg.eig(a_mat)
+        lam, vec = np.linalg.eig(a_mat)  # refuses a non-finite matrix
         vinv = np.linalg.inv(vec)
     except np.linalg.LinAlgError:
         return None
