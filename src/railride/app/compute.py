@@ -83,11 +83,14 @@ class View:
         The command line's message for the failure.
     notes : tuple of str
         The warnings the computation gave (each once).
+    diverged : bool
+        The error is a quadrature that did not converge (a damping ratio of 0).
     """
 
     value: Any = None
     error: str | None = None
     notes: tuple[str, ...] = ()
+    diverged: bool = False
 
 
 @dataclass(frozen=True)
@@ -199,7 +202,7 @@ def wheelbase_zeros_hz(vehicle: Vehicle, speed: float, f_max: float) -> NDArray[
         the car body's, even ``n``: the bogie pitch's).
     """
     step = speed / (4.0 * vehicle.a1)
-    return step * np.arange(1, int(f_max / step) + 1)
+    return np.asarray(step * np.arange(1, int(f_max / step) + 1), dtype=float)
 
 
 def _describe(err: BaseException) -> str:
@@ -225,7 +228,7 @@ def compute_view(fn: Callable[[], Any]) -> View:
         except (KeyboardInterrupt, SystemExit):
             raise
         except Exception as err:  # every failure is shown, none stops the page
-            return View(error=_describe(err))
+            return View(error=_describe(err), diverged=isinstance(err, ConvergenceWarning))
     notes = tuple(dict.fromkeys(str(w.message) for w in caught
                                 if issubclass(w.category, RailrideWarning)))
     return View(value=value, notes=notes)
@@ -264,11 +267,12 @@ class Engine:
     def __init__(self) -> None:
         self._cache: dict[str, tuple[Hashable, View]] = {}
 
-    def _view(self, name: str, key: Hashable, fn: Callable[[], Any]) -> View:
+    def _view(self, name: str, key: Hashable, fn: Callable[[], Any],
+              skip: View | None = None) -> View:
         hit = self._cache.get(name)
         if hit is not None and hit[0] == key:
             return hit[1]
-        view = compute_view(fn)
+        view = compute_view(fn) if skip is None else skip
         self._cache[name] = (key, view)
         return view
 
@@ -331,14 +335,18 @@ class Engine:
             n = np.array([comfort_index_simplified(float(a)) for a in awb.carbody])
             return BodyProfile(x, plain, awb, n)
 
-        body_view = self._view("body", (vkey, speed, analysis), body)
+        # where the design's own RMS diverges (no damping), so do these: they are not tried
+        # (each would take the quadrature to its finest level first)
+        skip = (View(error=f"not computed: {readout.error}", diverged=True)
+                if readout.diverged else None)
+        body_view = self._view("body", (vkey, speed, analysis), body, skip)
 
         def speed_curve() -> SpeedCurve:
             values = [rms(v, s / 3.6, points, band=band, track=track, filtering=mode).carbody
                       for s in SPEEDS_KMH]
             return SpeedCurve(SPEEDS_KMH.copy(), np.array(values))
 
-        speed_view = self._view("speed", (vkey, i.points, analysis), speed_curve)
+        speed_view = self._view("speed", (vkey, i.points, analysis), speed_curve, skip)
 
         def optimum() -> OptimumResult:
             return optimal_damping(v, speed, i.target, band=band, track=track, filtering=mode)
