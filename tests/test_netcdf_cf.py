@@ -5,9 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from cli_helpers import run_json
-
 import railride
+from cli_helpers import run_json
 
 xr = pytest.importorskip("xarray")
 cf_xarray = pytest.importorskip("cf_xarray")

@@ -8,7 +8,6 @@ import re
 import pytest
 
 from cli_helpers import invoke
-
 from railride.cli._common import TABLE_WIDTH
 
 BOX = re.compile("[\u2500-\u257f]")  # rich's box-drawing characters

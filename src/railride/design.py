@@ -438,9 +438,11 @@ def sobol_indices(
     """First-order and total Sobol indices of ``func`` over independent uniform inputs.
 
     Saltelli's design: matrices ``A``, ``B`` of ``n`` scrambled Sobol points and ``A_B^i``
-    (``A`` with column ``i`` from ``B``); ``S_i = mean(f_B (f_ABi - f_A)) / V`` and
+    (``A`` with column ``i`` from ``B``); ``S_i = mean((f_B - f0) (f_ABi - f_A)) / V`` and
     ``S_Ti = mean((f_A - f_ABi)^2) / (2 V)`` [1]_ (Table 2, (b) and (f)); ``n (d + 2)``
-    evaluations.
+    evaluations. ``f0`` and ``V`` are the mean and variance of ``f_A`` and ``f_B``; centring
+    ``f_B`` leaves the estimator's expectation unchanged and cuts its variance when the
+    output's mean is large against its spread.
 
     Parameters
     ----------
@@ -509,10 +511,13 @@ def sobol_indices(
 
     def estimate(idx: NDArray[np.int64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         fa, fb, fab = f_a[idx], f_b[idx], f_ab[:, idx]
-        var = np.var(np.concatenate([fa, fb]))
+        both = np.concatenate([fa, fb])
+        var = np.var(both)
         if var == 0:
             return np.zeros(d), np.zeros(d)
-        s1 = np.mean(fb * (fab - fa), axis=1) / var
+        # f_B centred: the same expectation (E f_ABi = E f_A), a far smaller variance when
+        # the output's mean is large against its spread
+        s1 = np.mean((fb - np.mean(both)) * (fab - fa), axis=1) / var
         st = 0.5 * np.mean((fa - fab) ** 2, axis=1) / var
         return s1, st
 
