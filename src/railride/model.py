@@ -13,6 +13,13 @@ energy ``k delta^2 / 2`` and dissipation ``c delta_dot^2 / 2`` give::
 For the vehicle of [1]_ this reproduces the equations of motion (1)-(4) term by term
 (with ``J_c`` in eq. (2), where the paper prints ``m_c``; see ``docs/discrepancies.md``).
 
+A :class:`Skyhook` element (an ideal actuator, ``docs/control.md``) carries the force
+``F = c_sky v_P - c_gh v_Q``, tension positive, from the absolute velocities of its ends: the
+skyhook damper of [2]_ (``c_sky``, a damper from ``P`` to the "sky") and the groundhook of
+[3]_ (``c_gh``, from ``Q`` to the ground), or both at once. It acts as ``-F b`` on the
+coordinates and adds to the damping matrix the non-symmetric term ``b (c_sky r_P - c_gh
+r_Q)^T``, ``r_P`` and ``r_Q`` the kinematic rows of its ends.
+
 Sign convention: ``x`` [m] from the car body centre, positive towards the leading end. The
 leading bogie (``bogie1``) is at ``x = +a2``; axle 1 (``x = a2 + a1``) meets an irregularity
 first. A harmonic track ``eta(s) = eta0 exp(i Omega s)`` gives the axle at ``x_j`` the input
@@ -22,6 +29,11 @@ References
 ----------
 .. [1] M. Dumitriu, "Vertical suspension damping optimization on the running behaviour
    criterion of the railway vehicle", eqs. (1)-(4), (6), (7).
+.. [2] D. Karnopp, M. J. Crosby and R. A. Harwood, "Vibration control using semi-active
+   force generators", Journal of Engineering for Industry 96(2), 1974, pp. 619-626.
+.. [3] M. Valášek, M. Novák, Z. Šika and O. Vaculín, "Extended ground-hook - new concept
+   of semi-active control of truck's suspension", Vehicle System Dynamics 27(5-6), 1997,
+   pp. 289-303.
 """
 
 from __future__ import annotations
@@ -33,6 +45,7 @@ __all__ = [
     "Maxwell",
     "Modes",
     "Node",
+    "Skyhook",
     "assemble",
     "build_model",
     "modes",
@@ -342,8 +355,41 @@ class Maxwell:
         ]
 
 
+@dataclass(frozen=True)
+class Skyhook:
+    """An ideal actuator whose force follows the absolute velocities of its ends.
+
+    It carries ``F = skyhook v_upper - groundhook v_lower`` [N], tension positive (pulling
+    ``upper`` down and ``lower`` up): a skyhook damper on ``upper`` and a groundhook damper
+    on ``lower`` (module docstring, [2]_ and [3]_).
+
+    Parameters
+    ----------
+    name : str
+        Label.
+    skyhook : float
+        ``c_sky`` [N s/m], >= 0.
+    groundhook : float
+        ``c_gh`` [N s/m], >= 0.
+    upper : str
+        Name of the body above.
+    lower : str
+        Name of the body below, or ``"track"`` (whose velocity is the axle input rate).
+    position : float
+        ``x`` of the element [m].
+    """
+
+    name: str
+    skyhook: float
+    groundhook: float
+    upper: str
+    lower: str
+    position: float
+
+
 Part = Body | Node
-Element = KelvinVoigt | Maxwell
+Element = KelvinVoigt | Maxwell | Skyhook
+Primitive = KelvinVoigt | Skyhook
 
 
 @dataclass(frozen=True)
@@ -364,7 +410,7 @@ class LinearModel:
         ``x`` of each axle [m], leading first.
     parts : tuple of Body or Node
         The bodies (and massless nodes) whose coordinates make up ``q``, in order.
-    elements : tuple of KelvinVoigt
+    elements : tuple of KelvinVoigt or Skyhook
         The suspension elements the matrices were assembled from, Maxwell elements
         expanded into their primitives (``NAME.spring``, ``NAME.bushing``,
         ``NAME.damper``); for a batch, those of the first design (the layout); empty for
@@ -379,7 +425,7 @@ class LinearModel:
     input_stiffness: NDArray[np.float64]
     axle_positions: NDArray[np.float64]
     parts: tuple[Part, ...]
-    elements: tuple[KelvinVoigt, ...] = ()
+    elements: tuple[Primitive, ...] = ()
 
     @property
     def body_positions(self) -> dict[str, float]:
@@ -498,7 +544,7 @@ def assemble(bodies: Sequence[Part], elements: Sequence[Element]) -> LinearModel
     ----------
     bodies : sequence of Body or Node
         The parts, with unique names; their coordinates make up ``q`` in this order.
-    elements : sequence of KelvinVoigt or Maxwell
+    elements : sequence of KelvinVoigt, Maxwell or Skyhook
         The suspension elements between the parts, or between a part and the track
         (``lower="track"``).
 
@@ -510,10 +556,11 @@ def assemble(bodies: Sequence[Part], elements: Sequence[Element]) -> LinearModel
     Raises
     ------
     InputError
-        If two parts share a name or an element names an unknown body.
+        If two parts share a name, an element names an unknown body, or a skyhook gain
+        is negative or not finite.
     """
     parts: list[Part] = list(bodies)
-    primitives: list[KelvinVoigt] = []
+    primitives: list[Primitive] = []
     for e in elements:
         if isinstance(e, Maxwell):
             node, prims = e.expand()
@@ -556,6 +603,22 @@ def assemble(bodies: Sequence[Part], elements: Sequence[Element]) -> LinearModel
 
     for e in primitives:
         row = kinematic(e.upper, e.position)
+        if isinstance(e, Skyhook):
+            for gain in ("skyhook", "groundhook"):
+                value = getattr(e, gain)
+                if not (math.isfinite(value) and value >= 0):
+                    raise InputError([(f"{e.name}.{gain}", f"must be a finite gain >= 0 "
+                                                           f"[N s/m], got {value!r}")])
+            # F = c_sky r_P q' - c_gh (r_Q q' or u_j'), acting as -F b with b = r_P - r_Q
+            if e.lower == TRACK:
+                u = np.zeros(n_axle)
+                u[axles.index(e.position)] = 1.0
+                damping += e.skyhook * np.outer(row, row)
+                input_damping += e.groundhook * np.outer(row, u)
+            else:
+                low = kinematic(e.lower, e.position)
+                damping += np.outer(row - low, e.skyhook * row - e.groundhook * low)
+            continue
         if e.lower == TRACK:
             u = np.zeros(n_axle)
             u[axles.index(e.position)] = 1.0
@@ -588,7 +651,8 @@ def _suspension(name: str, stiffness: float, damping: float, series: float | Non
 
 def _parts(vehicle: Vehicle) -> tuple[list[Part], list[Element]]:
     """Bodies and elements of the vehicle: the rigid 6-DOF vehicle of [1]_ (Fig. 1), or
-    its extensions (a flexible car body, a different trailing bogie, Maxwell dampers)."""
+    its extensions (a flexible car body, a different trailing bogie, Maxwell dampers,
+    skyhook and groundhook elements in the secondary suspension)."""
     from .beam import bending_modes
 
     a1, a2 = vehicle.a1, vehicle.a2
@@ -614,6 +678,10 @@ def _parts(vehicle: Vehicle) -> tuple[list[Part], list[Element]]:
         # one bogie: both sides together, 2 k2 and 2 c2 (eqs. 1-3)
         elements.append(_suspension(f"secondary.{bogie}", 2 * k2, 2 * c2,
                                     None if ks2 is None else 2 * ks2, "carbody", bogie, xb))
+        sky, ground = p["secondary_skyhook"] or 0.0, p["secondary_groundhook"] or 0.0
+        if sky or ground:  # an ideal actuator in parallel, both sides together
+            elements.append(Skyhook(f"secondary.{bogie}.skyhook", 2 * sky, 2 * ground,
+                                    "carbody", bogie, xb))
         for sign in (+1.0, -1.0):
             # one axle: both wheels together, 2 k1 and 2 c1 (eqs. 3-4)
             end = "front" if sign > 0 else "rear"

@@ -716,7 +716,7 @@ _VEHICLE_KEYS = {
     ("_Geometry", "wheelbase_m"): "Wheelbase 2 a1 [m], shorter than the bogie distance.",
     ("_Geometry", "bogie_distance_m"): "Distance between the bogie pivots 2 a2 [m].",
 }
-for _section in ("_Suspension", "_SuspensionRear"):
+for _section in ("_Suspension", "_SuspensionRear", "_SecondarySuspension", "_SecondaryRear"):
     _VEHICLE_KEYS |= {
         (_section, "stiffness_n_per_m"): "Stiffness of one side [N/m].",
         (_section, "damping_ratio"): "Damping ratio, eq. (15): c / sqrt(k m) [-]; give it or "
@@ -727,6 +727,16 @@ for _section in ("_Suspension", "_SuspensionRear"):
         "bushing) [N/m]; above its range a rigid mounting.",
     }
 _VEHICLE_KEYS[("_Suspension", "rear")] = "The trailing bogie's suspension, where it differs."
+_VEHICLE_KEYS[("_SecondarySuspension", "rear")] = _VEHICLE_KEYS[("_Suspension", "rear")]
+for _section in ("_SecondarySuspension", "_SecondaryRear"):
+    _VEHICLE_KEYS |= {
+        (_section, "skyhook_ns_per_m"): "Gain of an ideal skyhook damper, one side [N s/m]: "
+        "a force -c_sky v on the car body at the bogie pivot, v its absolute velocity "
+        "(docs/control.md); default 0.",
+        (_section, "groundhook_ns_per_m"): "Gain of a groundhook damper, one side [N s/m]: "
+        "a force -c_gh v_b on the bogie at its pivot; with skyhook_ns_per_m the hybrid; "
+        "default 0.",
+    }
 
 
 #: The tables of the vehicle file, by the model that reads them.
@@ -736,8 +746,10 @@ _VEHICLE_TABLES = {
     "_Bogie": "[bogie]",
     "_BodyRear": "[bogie.rear]",
     "_Geometry": "[geometry]",
-    "_Suspension": "[primary], [secondary]",
-    "_SuspensionRear": "[primary.rear], [secondary.rear]",
+    "_Suspension": "[primary]",
+    "_SuspensionRear": "[primary.rear]",
+    "_SecondarySuspension": "[secondary]",
+    "_SecondaryRear": "[secondary.rear]",
 }
 
 

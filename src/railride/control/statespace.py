@@ -44,7 +44,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError, check_speed
-from ..model import TRACK, KelvinVoigt, LinearModel, _ResultMixin, build_model
+from ..model import TRACK, KelvinVoigt, LinearModel, Skyhook, _ResultMixin, build_model
 from ..vehicle import Vehicle
 
 #: The kinds of output :func:`statespace` knows.
@@ -372,7 +372,7 @@ def _coordinate_maps(model: LinearModel) -> tuple[Any, ...]:
     return a, b0, b1, p, v, w, im
 
 
-def _relative_row(model: LinearModel, e: KelvinVoigt) -> NDArray[np.float64]:
+def _relative_row(model: LinearModel, e: KelvinVoigt | Skyhook) -> NDArray[np.float64]:
     """Row ``b`` with ``b . q`` the extension of ``e`` due to the bodies (the track's part
     apart)."""
     row = model.point_row(e.upper, e.position)
@@ -484,7 +484,7 @@ def statespace(
                              f"{bogie} pitch acceleration above its axle, a1 theta''")
         elif kind == "deflection":
             for e in model.elements:
-                if e.name.endswith((".bushing", ".damper")) or _is_skyhook(e):
+                if e.name.endswith((".bushing", ".damper")) or isinstance(e, Skyhook):
                     continue
                 rel = _relative_row(model, e)
                 d = np.zeros(2 * na)
@@ -499,7 +499,7 @@ def statespace(
                 text.append(f"extension of {label} (positive when stretched)")
         else:  # damper_force
             for e in model.elements:
-                if _is_skyhook(e):
+                if isinstance(e, Skyhook):
                     gain = _skyhook_rows(model, e)
                     rows_c.append(gain @ v)
                     rows_d.append(pad(gain @ w))
@@ -549,11 +549,8 @@ def _unit(dof: str, rate: bool) -> str:
     return f"{base}/s" if rate else base
 
 
-def _is_skyhook(e: Any) -> bool:
-    return hasattr(e, "skyhook")
-
-
-def _skyhook_rows(model: LinearModel, e: Any) -> NDArray[np.float64]:
-    """Row ``g`` with ``g . q'`` the force of a skyhook element (tension positive)."""
+def _skyhook_rows(model: LinearModel, e: Skyhook) -> NDArray[np.float64]:
+    """Row ``g`` with ``g . q'`` the force of a skyhook element (tension positive; its
+    ends are bodies, as in a vehicle's secondary suspension)."""
     return np.asarray(e.skyhook * model.point_row(e.upper, e.position)
                       - e.groundhook * model.point_row(e.lower, e.position))

@@ -42,6 +42,12 @@ Optional extensions (``docs/flexible.md``)::
     [primary.rear]                  # trailing bogie's suspension, where it differs
     [secondary.rear]
 
+Control elements in the secondary suspension (``docs/control.md``), per side, N s/m::
+
+    [secondary]
+    skyhook_ns_per_m = 20000.0      # force -c_sky v on the car body above the bogie
+    groundhook_ns_per_m = 0.0       # force -c_gh v on the bogie (the hybrid: both)
+
 Every physical value must lie in its plausible range (:data:`PLAUSIBLE_RANGES`, reasons
 in ``docs/flexible.md`` section 4.1), in the file and on :class:`Vehicle`: a value outside
 is refused with an :class:`~railride.errors.InputError` naming the field, the value and
@@ -277,6 +283,8 @@ class RearBogie:
     secondary_stiffness: float | None = None
     secondary_damping: float | None = None
     secondary_series_stiffness: float | None = None
+    secondary_skyhook: float | None = None
+    secondary_groundhook: float | None = None
 
     def __post_init__(self) -> None:
         problems = _check_numbers(self, optional=True, label="rear.")
@@ -324,12 +332,22 @@ class Vehicle:
         Maxwell branch in parallel with the spring. ``None``: a rigid damper mounting;
         a value above 1e11 N/m is stored as ``None``, with a
         :class:`~railride.errors.RailrideWarning`.
+    secondary_skyhook : float
+        Gain ``c_sky`` of an ideal skyhook damper in the secondary suspension, per side
+        [N s/m]: a force ``-c_sky v`` on the car body at the bogie pivot, ``v`` its
+        absolute vertical velocity there, with the reaction on the bogie
+        (:class:`railride.model.Skyhook`); 0 for none.
+    secondary_groundhook : float
+        Gain ``c_gh`` of a groundhook damper, per side [N s/m]: a force ``-c_gh v_b`` on
+        the bogie at its pivot, the reaction on the car body; with ``secondary_skyhook``
+        the hybrid of the two.
 
     Raises
     ------
     InputError
         If a value is outside its plausible range (:data:`PLAUSIBLE_RANGES`; the dampings
-        through their damping ratios, eq. (15), on both bogies), the wheelbase is not
+        and the skyhook and groundhook gains through their damping ratios, eq. (15), on
+        both bogies), the wheelbase is not
         shorter than the bogie distance, or the car body is not longer than the bogie
         distance or has a radius of gyration above half its length.
     """
@@ -350,6 +368,8 @@ class Vehicle:
     rear: RearBogie | None = None
     primary_series_stiffness: float | None = None
     secondary_series_stiffness: float | None = None
+    secondary_skyhook: float = 0.0
+    secondary_groundhook: float = 0.0
 
     def __post_init__(self) -> None:
         problems = _check_numbers(self, optional=False)
@@ -403,6 +423,14 @@ class Vehicle:
                 msg = _damping_problem(c, k, mass, stage)
                 if msg is not None:
                     problems.append((f"{prefix}{stage}_damping", msg))
+            k2 = s["secondary_stiffness"]
+            assert k2 is not None
+            for gain in ("secondary_skyhook", "secondary_groundhook"):
+                c = s[gain]
+                msg = None if not c else _damping_problem(c, k2, self.carbody_mass,
+                                                          "secondary")
+                if msg is not None:
+                    problems.append((f"{prefix}{gain}", msg))
         return problems
 
     @property
@@ -413,6 +441,8 @@ class Vehicle:
             and self.rear is None
             and self.primary_series_stiffness is None
             and self.secondary_series_stiffness is None
+            and not self.secondary_skyhook
+            and not self.secondary_groundhook
         )
 
     def side(self, bogie: int) -> dict[str, float | None]:
@@ -426,6 +456,8 @@ class Vehicle:
             "secondary_stiffness": self.secondary_stiffness,
             "secondary_damping": self.secondary_damping,
             "secondary_series_stiffness": self.secondary_series_stiffness,
+            "secondary_skyhook": self.secondary_skyhook,
+            "secondary_groundhook": self.secondary_groundhook,
         }
         if bogie == 2 and self.rear is not None:
             for k in base:
@@ -542,6 +574,9 @@ class Vehicle:
             ks = getattr(self, f"{stage}_series_stiffness")
             if ks is not None:
                 out[stage]["series_stiffness_n_per_m"] = ks
+        for gain in ("skyhook", "groundhook"):
+            if getattr(self, f"secondary_{gain}"):
+                out["secondary"][f"{gain}_ns_per_m"] = getattr(self, f"secondary_{gain}")
         if self.rear is not None:
             r = self.rear
             body = {"mass_kg": r.bogie_mass, "radius_of_gyration_m": r.bogie_radius_of_gyration}
@@ -553,6 +588,9 @@ class Vehicle:
                     "damping_ns_per_m": getattr(r, f"{stage}_damping"),
                     "series_stiffness_n_per_m": getattr(r, f"{stage}_series_stiffness"),
                 }
+                if stage == "secondary":
+                    keys["skyhook_ns_per_m"] = r.secondary_skyhook
+                    keys["groundhook_ns_per_m"] = r.secondary_groundhook
                 if any(v is not None for v in keys.values()):
                     out[stage]["rear"] = {k: v for k, v in keys.items() if v is not None}
         return out

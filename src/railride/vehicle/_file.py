@@ -154,6 +154,20 @@ assert all(
     for key in _Suspension._ranges.values()
 )
 
+_Gain = Field(default=None, ge=0, allow_inf_nan=False)
+
+
+class _SecondaryRear(_SuspensionRear):
+    # the gains in N s/m are checked through their ratios, like a damping (Vehicle)
+    skyhook_ns_per_m: float | None = _Gain
+    groundhook_ns_per_m: float | None = _Gain
+
+
+class _SecondarySuspension(_Suspension):
+    skyhook_ns_per_m: float | None = _Gain
+    groundhook_ns_per_m: float | None = _Gain
+    rear: _SecondaryRear | None = None
+
 
 class _VehicleFile(_Section):
     name: str = "vehicle"
@@ -161,7 +175,7 @@ class _VehicleFile(_Section):
     bogie: _Bogie
     geometry: _Geometry
     primary: _Suspension
-    secondary: _Suspension
+    secondary: _SecondarySuspension
 
     @model_validator(mode="after")
     def _body_longer_than_bogie_distance(self) -> _VehicleFile:
@@ -208,6 +222,9 @@ _FILE_PATHS = {
     "rear.bogie_mass": "bogie.rear.mass_kg",
     "rear.bogie_radius_of_gyration": "bogie.rear.radius_of_gyration_m",
 }
+for _rear in ("", "rear."):
+    for _gain in ("skyhook", "groundhook"):
+        _FILE_PATHS[f"{_rear}secondary_{_gain}"] = f"secondary.{_rear}{_gain}_ns_per_m"
 for _stage in ("primary", "secondary"):
     for _rear in ("", "rear."):
         _FILE_PATHS[f"{_rear}{_stage}_stiffness"] = f"{_stage}.{_rear}stiffness_n_per_m"
@@ -298,7 +315,7 @@ def _vehicle_from_document(doc: _VehicleFile, source: str | None) -> Vehicle:
     if b.rear is not None or p.rear is not None or q.rear is not None:
         br = b.rear or _BodyRear()
         pr = p.rear or _SuspensionRear()
-        qr = q.rear or _SuspensionRear()
+        qr = q.rear or _SecondaryRear()
         m_r = br.mass_kg if br.mass_kg is not None else b.mass_kg
         k1_r = pr.stiffness_n_per_m if pr.stiffness_n_per_m is not None else p.stiffness_n_per_m
         k2_r = qr.stiffness_n_per_m if qr.stiffness_n_per_m is not None else q.stiffness_n_per_m
@@ -322,6 +339,8 @@ def _vehicle_from_document(doc: _VehicleFile, source: str | None) -> Vehicle:
             secondary_damping=c2_r,
             secondary_series_stiffness=series("secondary", "rear.",
                                               qr.series_stiffness_n_per_m),
+            secondary_skyhook=qr.skyhook_ns_per_m,
+            secondary_groundhook=qr.groundhook_ns_per_m,
         )
     flex = None
     if c.flexibility is not None:
@@ -347,6 +366,8 @@ def _vehicle_from_document(doc: _VehicleFile, source: str | None) -> Vehicle:
         rear=rear,
         primary_series_stiffness=series("primary", "", p.series_stiffness_n_per_m),
         secondary_series_stiffness=series("secondary", "", q.series_stiffness_n_per_m),
+        secondary_skyhook=q.skyhook_ns_per_m or 0.0,
+        secondary_groundhook=q.groundhook_ns_per_m or 0.0,
     )
 
 
