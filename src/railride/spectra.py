@@ -587,39 +587,47 @@ def _build_rule(f_lo: float, f_hi: float, level: int, speed: float,
     # power of 2 (few distinct counts: the panels of each are done at once)
     cycles = np.maximum(2 * half * span / speed / _SUB_CYCLES, 1.0)
     n_sub = (2 ** np.ceil(np.log2(cycles) - 1e-9)).astype(int)
-    weights = np.zeros((1 + len(keys), mid.size, _GAUSS_ORDER), dtype=complex)
     # the phase factor of a spacing x_a - x_b is e_a conj(e_b), e_a = exp(i omega x_a / V):
     # a cosine and a sine per distinct |x_a| (e of -x is the conjugate of e of x)
     mags, which = np.unique(np.abs(x_a), return_inverse=True)
     pairs = [tuple(int(i) for i in np.argwhere(spacing == d)[0]) for d in keys]
-    sub_omega, sub_psd = [], []
-    for q in np.unique(n_sub):
-        sel = np.nonzero(n_sub == q)[0]
-        t, w, basis = _sub_basis(int(q))
-        om = 2 * np.pi * (mid[sel, None] + half[sel, None] * t[None, :])  # (p, s)
-        g = np.asarray(track.psd_angular_frequency(om.ravel(), speed), dtype=float)
-        sub_omega.append(om.ravel())
-        sub_psd.append(g)
-        # (1/pi) int ... domega = 2 int ... df
-        factors = np.empty((1 + 2 * len(keys), *om.shape))
-        base = factors[0]
-        np.multiply(2.0 * half[sel, None] * w[None, :], om**4, out=base)
-        base *= g.reshape(om.shape)
-        if keys:
-            theta = om[None] * (mags / speed)[:, None, None]  # (n_mag, p, s)
-            e = np.empty(theta.shape, dtype=complex)
-            e.real = np.cos(theta)
-            e.imag = np.sin(theta)
-            for k, (a, b) in enumerate(pairs):
-                ea, eb = e[which[a]], e[which[b]]
-                phase = (np.conj(ea) if x_a[a] < 0 else ea) * (eb if x_a[b] < 0 else np.conj(eb))
-                np.multiply(base, phase.real, out=factors[1 + 2 * k])
-                np.multiply(base, phase.imag, out=factors[2 + 2 * k])
-        # the integrals against the Lagrange basis
-        wq = _small_products(factors.reshape(-1, basis.shape[0]), basis).reshape(
-            factors.shape[0], sel.size, _GAUSS_ORDER)
+    # the sub-nodes of all panels in one array, the panels taken by sub-interval count
+    counts = np.unique(n_sub)
+    groups = [np.nonzero(n_sub == q)[0] for q in counts]
+    order = np.concatenate(groups)  # panel of each block of sub-nodes
+    subs = [_sub_basis(int(q)) for q in counts]
+    per_panel = np.repeat([s[0].size for s in subs], [g.size for g in groups])
+    t_all = np.concatenate([np.tile(s[0], g.size) for s, g in zip(subs, groups, strict=True)])
+    w_all = np.concatenate([np.tile(s[1], g.size) for s, g in zip(subs, groups, strict=True)])
+    panel = np.repeat(order, per_panel)
+    om = 2 * np.pi * (mid[panel] + half[panel] * t_all)
+    g = np.asarray(track.psd_angular_frequency(om, speed), dtype=float)
+    # (1/pi) int ... domega = 2 int ... df
+    factors = np.empty((1 + 2 * len(keys), om.size))
+    base = factors[0]
+    np.multiply(2.0 * half[panel] * w_all, om**4, out=base)
+    base *= g
+    if keys:
+        theta = om[None] * (mags / speed)[:, None]  # (n_mag, Ns)
+        e = np.empty(theta.shape, dtype=complex)
+        e.real = np.cos(theta)
+        e.imag = np.sin(theta)
+        for k, (a, b) in enumerate(pairs):
+            ea, eb = e[which[a]], e[which[b]]
+            phase = (np.conj(ea) if x_a[a] < 0 else ea) * (eb if x_a[b] < 0 else np.conj(eb))
+            np.multiply(base, phase.real, out=factors[1 + 2 * k])
+            np.multiply(base, phase.imag, out=factors[2 + 2 * k])
+    # the integrals against the Lagrange basis of each panel, group by group
+    weights = np.zeros((1 + len(keys), mid.size, _GAUSS_ORDER), dtype=complex)
+    s0 = 0
+    for (_, _, basis), sel in zip(subs, groups, strict=True):
+        n_s = basis.shape[0]
+        block = factors[:, s0 : s0 + sel.size * n_s].reshape(-1, n_s)
+        s0 += sel.size * n_s
+        wq = _small_products(block, basis).reshape(factors.shape[0], sel.size, _GAUSS_ORDER)
         weights[0, sel] = wq[0]
         weights[1:, sel] = wq[1::2] + 1j * wq[2::2]
+    sub_omega, sub_psd = om, g
     per_node = weights.reshape(1 + len(keys), -1)  # (1 + K, F)
     n_axle = x_a.size
     if filtering == "geometric":
@@ -637,9 +645,8 @@ def _build_rule(f_lo: float, f_hi: float, level: int, speed: float,
         u = axle_inputs(2 * np.pi * f, speed, x_a, filtering)  # speed-independent
         herm = per_node[0][:, None, None] * u[:, :, None] * np.conj(u[:, None, :])
     diagonal = np.ascontiguousarray(np.abs(np.diagonal(herm, axis1=1, axis2=2)))
-    rule = _Rule(f=f, omega=2 * np.pi * f, hermitian=herm,
-                 sub_omega=np.concatenate(sub_omega), sub_psd=np.concatenate(sub_psd),
-                 diagonal=diagonal)
+    rule = _Rule(f=f, omega=2 * np.pi * f, hermitian=herm, sub_omega=sub_omega,
+                 sub_psd=sub_psd, diagonal=diagonal)
     for arr in (rule.f, rule.omega, rule.hermitian, rule.sub_omega, rule.sub_psd,
                 rule.diagonal):
         arr.flags.writeable = False
