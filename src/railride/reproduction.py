@@ -7,6 +7,14 @@ RMS integrals, which the paper does not state, is ``PAPER_BAND``: frequencies fr
 track wavelengths down to 1.5 m (``docs/band.md`` shows how it was found and how the optima
 move with the band; :func:`band_study` recomputes that).
 
+Every RMS here is on the quadrature of :func:`railride.optimize.optimal_damping`
+(Gauss-Legendre panels of 4 % of the frequency, at most a quarter of the geometric
+filter's shortest period, halved until the values change by less than the tolerance), so
+that the curves, the optima and the band study are one computation: the designs of a
+damping-ratio curve share one elimination per node (:class:`railride.optimize._LineQuadrature`),
+the speeds of Figure 8 and of the comfort map share the axle transfer functions at the
+union of their nodes (:class:`_SpeedTable`).
+
 References
 ----------
 .. [1] M. Dumitriu, "Vertical suspension damping optimization on the running behaviour
@@ -254,8 +262,10 @@ def _figure8_local_maximum(
 
 
 class _SpeedTable:
-    """The RMS of one design at car body points over many speeds, as :func:`rms` gives
-    it speed by speed (the same nodes, weights and convergence test).
+    """The RMS of one design at car body points over many speeds, speed by speed on the
+    Gauss-Legendre quadrature of :mod:`railride.optimize` (its nodes and weights, and
+    the first level at which every point changes by less than ``rtol`` from the level
+    below).
 
     The axle transfer functions do not depend on speed, and the speeds' nodes are for
     the most part the same (the panels below the widest are shared): they are solved
@@ -373,8 +383,8 @@ def reproduce(band: Band = PAPER_BAND, n_curve: int = 50) -> Reproduction:
     return _reproduce(band, n_curve)[0]
 
 
-#: Speeds [km/h] and car body points (as fractions of ``a2``) of the comfort map that
-#: ``railride paper`` adds beyond the paper.
+#: Speeds [km/h] of the comfort map that ``railride paper`` adds beyond the paper (at the
+#: nine points of Figure 8).
 COMFORT_SPEEDS_KMH = np.arange(40.0, 241.0, 10.0)
 
 
@@ -386,10 +396,10 @@ def _reproduce(band: Band = PAPER_BAND, n_curve: int = 50, comfort: bool = False
 
     Each damping-ratio line (the primary one, the secondary one with and without
     filtering, at each speed) is one :class:`railride.optimize._LineQuadrature` shared
-    by the curve of its figure and by its optima; the curves are converged as
-    :func:`rms` converges a batch, the optima searched as :func:`optimal_damping`
-    searches them (with ``band_sensitivity=False``), so every number is the one those
-    functions give, to rounding.
+    by the curve of its figure and by its optima: the curves on the first level at which
+    every design changes by less than 1e-6 from the level below, the optima searched as
+    :func:`railride.optimize.optimal_damping` searches them (with
+    ``band_sensitivity=False``), to rounding.
     """
     from .comfort.vehicle import criterion
 
@@ -587,8 +597,8 @@ def _optima_over_bands(
     and the transfer function at a node does not depend on the band: one
     :class:`railride.optimize._LineQuadrature` holds the union of the bands' nodes, each
     band summing its own nodes with its own weights. Each band's level is that of its
-    least damped grid design (the test of
-    :func:`railride.spectra.converged_mean_square`); the bounded Brent searches that
+    least damped grid design (the first at which it changes by less than 1e-6 from the
+    level below); the bounded Brent searches that
     refine the optima (those of :func:`railride.optimize.optimal_damping`) run side by
     side, their evaluations batched.
     """
@@ -606,7 +616,7 @@ def _optima_over_bands(
     rtol, max_level, xtol = 1e-6, 7, 1e-5
     levels = []
     for k in range(len(labels)):
-        # the level of the least damped design (converged_mean_square's test)
+        # the level of the least damped design (optimal_damping's test)
         prev, level = float(quad.mean_square(grid[:1], 0)[0, 0, k]), 0
         while True:
             level += 1
