@@ -105,10 +105,21 @@ class TrackDescription(_Model):
     track list), each in the spectrum's own units: A [m^2 (rad/m)^2] and B [rad/m] of
     dumitriu; wavelength_min and wavelength_max [m], null where unbounded."""
 
-    model_config = ConfigDict(extra="allow")
-    __pydantic_extra__: dict[str, float | int | str | None] = Field(init=False)
+    # the extra keys are typed through the schema and a check (a typed
+    # __pydantic_extra__ needs a newer pydantic than the declared floor)
+    model_config = ConfigDict(extra="allow", json_schema_extra={
+        "additionalProperties": {"type": ["number", "string", "null"]}})
 
     name: str = Field(description="Name of the spectrum (--track).")
+
+    @model_validator(mode="after")
+    def _typed_extras(self) -> TrackDescription:
+        for key, value in (self.model_extra or {}).items():
+            if value is not None and (isinstance(value, bool)
+                                      or not isinstance(value, (int, float, str))):
+                raise ValueError(f"track parameter {key!r} must be a number, a string or "
+                                 f"null, got {value!r}")
+        return self
 
 
 _Pair = tuple[float, float]
