@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 VENV_MIN := .venv-min
 STAMP_MIN := $(VENV_MIN)/.installed
 
-.PHONY: install lock paper test test-min lint bench docs clean
+.PHONY: install lock paper test test-min test-py sdist-check lint bench docs clean
 
 install: $(STAMP)
 
@@ -22,7 +22,7 @@ $(STAMP): pyproject.toml constraints/locked.txt
 lock:
 	rm -rf .venv-lock && $(PYTHON) -m venv .venv-lock
 	.venv-lock/bin/python -m pip install --quiet --upgrade pip
-	.venv-lock/bin/python -m pip install --quiet -e ".[test,fast]"
+	.venv-lock/bin/python -m pip install --quiet -e ".[test,fast,docs]"
 	{ echo "# Versions that make install uses (pip -c): reproducible installs. make lock regenerates it"; \
 	  echo "# from the newest versions pyproject.toml allows; constraints/minimum.txt holds the floors."; \
 	  .venv-lock/bin/python -m pip freeze --exclude-editable | grep -v '^railride'; } > constraints/locked.txt
@@ -49,6 +49,37 @@ $(STAMP_MIN): pyproject.toml constraints/minimum.txt
 test-min: $(STAMP_MIN)
 	$(VENV_MIN)/bin/python -m pytest -q -p no:cacheprovider -W ignore::DeprecationWarning
 
+# the whole suite on the other Python versions this machine has (PYTHONS), each in a venv
+# of its own (.venv-3.12, ...) with the locked versions; a version it does not have is skipped
+PYTHONS ?= 3.12 3.13
+test-py:
+	@for v in $(PYTHONS); do \
+	  py=""; \
+	  if python$$v -c "" 2>/dev/null; then py=python$$v; \
+	  else for c in $$(pyenv root 2>/dev/null)/versions/$$v*/bin/python$$v /usr/bin/python$$v; do \
+	    if [ -x "$$c" ]; then py=$$c; break; fi; done; fi; \
+	  if [ -z "$$py" ]; then echo "test-py: no Python $$v here, skipped"; continue; fi; \
+	  echo "test-py: Python $$v ($$py)"; \
+	  test -x .venv-$$v/bin/python || "$$py" -m venv .venv-$$v || exit 1; \
+	  if [ ! -f .venv-$$v/.installed ] || [ pyproject.toml -nt .venv-$$v/.installed ] \
+	     || [ constraints/locked.txt -nt .venv-$$v/.installed ]; then \
+	    .venv-$$v/bin/python -m pip install --quiet --upgrade pip && \
+	    .venv-$$v/bin/python -m pip install --quiet -c constraints/locked.txt -e ".[test,fast]" \
+	    && touch .venv-$$v/.installed || exit 1; fi; \
+	  .venv-$$v/bin/python -m pytest -q -p no:cacheprovider || exit 1; \
+	done
+
+# the source distribution holds the tests and their data: build it, unpack it and run a
+# part of its tests against its own sources
+sdist-check: $(STAMP)
+	rm -rf out/sdist
+	$(BIN)/python -m build --sdist --outdir out/sdist . > out/sdist.log 2>&1 || { cat out/sdist.log; exit 1; }
+	tar xzf out/sdist/railride-*.tar.gz -C out/sdist
+	cd out/sdist/railride-*/ && PYTHONPATH=src ../../../$(BIN)/python -c \
+	  "import railride, pathlib; assert pathlib.Path(railride.__file__).resolve().is_relative_to(pathlib.Path('src').resolve()), railride.__file__"
+	cd out/sdist/railride-*/ && PYTHONPATH=src ../../../$(BIN)/python -m pytest -q -p no:cacheprovider \
+	  tests/test_reproduction.py tests/test_vehicle.py tests/test_iso8041_annex_b.py tests/test_track_spectra.py
+
 # the documentation site into site/ (open site/index.html); the gallery's scripts run
 # during the build, and a failing one, a broken link or a docstring griffe cannot read
 # fails it
@@ -61,6 +92,8 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_sweep.py
 	$(BIN)/python bench/bench_sweep_scaling.py
 	$(BIN)/python bench/bench_band.py
+	$(BIN)/python bench/bench_rms.py
+	$(BIN)/python bench/bench_studies.py
 
 clean:
-	rm -rf out .pytest_cache .mypy_cache .ruff_cache .venv-min
+	rm -rf out site .pytest_cache .mypy_cache .ruff_cache .venv-min .venv-3.*
