@@ -10,7 +10,8 @@ psd         :func:`railride.acceleration_psd` at the points over the band
 body        :func:`railride.rms` along the car body, plain and Wb-weighted, and EN 12299's
             ``N = 6 a_wb`` from it (the ``comfort_index_n`` of ``railride comfort``)
 speed       :func:`railride.rms` at the points at 40-300 km/h
-optimum     :func:`railride.optimal_damping` of the target (``railride optimize``)
+optimum     :func:`railride.optimal_damping` of the target (``railride optimize``, without
+            its check of the band)
 modes       :func:`railride.modes` (``railride modes``)
 =========== ================================================================================
 
@@ -266,6 +267,7 @@ class Engine:
 
     def __init__(self) -> None:
         self._cache: dict[str, tuple[Hashable, View]] = {}
+        self._ascending = False
 
     def _view(self, name: str, key: Hashable, fn: Callable[[], Any],
               skip: View | None = None) -> View:
@@ -302,11 +304,14 @@ class Engine:
         vkey = _vehicle_key(v)
         analysis = (i.band_name, i.track_name, mode)
 
-        modes_view = self._view("modes", vkey, lambda: modes(build_model(v)))
+        def modes_of() -> Modes:
+            return modes(build_model(v))
 
-        readout = self._view(
-            "readout", (vkey, speed, i.points, analysis),
-            lambda: rms(v, speed, points, band=band, track=track, filtering=mode))
+        def readout_of() -> RmsResult:
+            return rms(v, speed, points, band=band, track=track, filtering=mode)
+
+        modes_view = self._view("modes", vkey, modes_of)
+        readout = self._view("readout", (vkey, speed, i.points, analysis), readout_of)
 
         def frf() -> Frf:
             r = frequency_response(v, FRF_FREQUENCY_HZ, speed, points, bogie_pitch=True,
@@ -342,14 +347,24 @@ class Engine:
         body_view = self._view("body", (vkey, speed, analysis), body, skip)
 
         def speed_curve() -> SpeedCurve:
-            values = [rms(v, s / 3.6, points, band=band, track=track, filtering=mode).carbody
-                      for s in SPEEDS_KMH]
+            # the speeds up and down on alternate updates: the quadrature's rules of the
+            # last speeds of one update are still kept for the first of the next (each
+            # RMS is the same whatever the order)
+            self._ascending = not self._ascending
+            order = range(SPEEDS_KMH.size) if self._ascending else range(SPEEDS_KMH.size)[::-1]
+            values: list[Any] = [None] * SPEEDS_KMH.size
+            for k in order:
+                values[k] = rms(v, SPEEDS_KMH[k] / 3.6, points, band=band, track=track,
+                                filtering=mode).carbody
             return SpeedCurve(SPEEDS_KMH.copy(), np.array(values))
 
         speed_view = self._view("speed", (vkey, i.points, analysis), speed_curve, skip)
 
         def optimum() -> OptimumResult:
-            return optimal_damping(v, speed, i.target, band=band, track=track, filtering=mode)
+            # the optimum and its curve of railride optimize; its check of the band (two
+            # more searches, in the notes there) is left to the command line
+            return optimal_damping(v, speed, i.target, band=band, track=track, filtering=mode,
+                                   band_sensitivity=False)
 
         try:
             varies = parse_target(i.target, v).varies
