@@ -346,8 +346,8 @@ def _frequencies(frequency: ArrayLike) -> NDArray[np.float64]:
 
 
 def _coordinate_maps(model: LinearModel) -> tuple[Any, ...]:
-    """``(A, B_0, B_1, P, V, W, im)``: the first-order form and the maps ``q = P x``,
-    ``q' = V x + W (u, u')`` of every coordinate."""
+    """``(A, B_0, B_1, P, V, im, il)``: the first-order form, the maps ``q = P x`` and the
+    state part ``V x`` of ``q'`` (the massless rows of ``B`` give the input part)."""
     from ..response import _first_order
 
     first = _first_order(model.stiffness[None], model.mass[None], model.damping[None],
@@ -358,18 +358,34 @@ def _coordinate_maps(model: LinearModel) -> tuple[Any, ...]:
                            "every series stiffness a damping > 0")])
     a, b0, b1, im, il = first
     a, b0, b1 = a[0], b0[0], b1[0]
-    n, ns, na = len(model.dof_names), a.shape[0], b0.shape[1]
+    n, ns = len(model.dof_names), a.shape[0]
     nm = im.size
     p = np.zeros((n, ns))
     v = np.zeros((n, ns))
-    w = np.zeros((n, 2 * na))
     p[im, np.arange(nm)] = 1.0
     v[im, nm + np.arange(nm)] = 1.0
     if il.size:
         p[il, 2 * nm + np.arange(il.size)] = 1.0
         v[il] = a[2 * nm :]
-        w[il] = np.hstack([b0[2 * nm :], b1[2 * nm :]])
-    return a, b0, b1, p, v, w, im
+    return a, b0, b1, p, v, im, il
+
+
+def _force_columns(model: LinearModel, im: NDArray[np.intp], il: NDArray[np.intp],
+                   forces: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Columns of ``B`` for generalised forces ``forces`` ``(n, k)`` on ``q``.
+
+    ``q_l' = C_ll^-1 (... + g_l)`` for the massless coordinates and ``M q_m'' = ... + g_m -
+    C_ml q_l'`` for the others (the form of :func:`railride.response._first_order`).
+    """
+    nm, nl = im.size, il.size
+    out = np.zeros((2 * nm + nl, forces.shape[1]))
+    gm, gl = forces[im], forces[il]
+    if nl:
+        cl = np.linalg.solve(model.damping[np.ix_(il, il)], gl)
+        out[2 * nm :] = cl
+        gm = gm - model.damping[np.ix_(im, il)] @ cl
+    out[nm : 2 * nm] = np.linalg.solve(model.mass[np.ix_(im, im)], gm)
+    return out
 
 
 def _relative_row(model: LinearModel, e: KelvinVoigt | Skyhook) -> NDArray[np.float64]:
@@ -443,18 +459,29 @@ def statespace(
         raise InputError([("outputs", f"each kind at most once, got {kinds}")])
     xs = check_positions(x, vehicle) if "acceleration" in kinds else np.zeros(0)
     model = build_model(vehicle)
-    a, b0, b1, p, v, w, im = _coordinate_maps(model)
-    ns, na = a.shape[0], b0.shape[1]
-    nm = im.size
-    n_act = 2 if actuators else 0
-    b = np.hstack([b0, b1, np.zeros((ns, n_act))])
+    forces: list[tuple[str, NDArray[np.float64]]] = []
     if actuators:
-        minv = np.linalg.inv(model.mass[np.ix_(im, im)])
         for i, bogie in enumerate(("bogie1", "bogie2")):
             xb = model.body_positions[bogie]
-            rel = model.point_row("carbody", xb) - model.point_row(bogie, xb)
-            # a tension f acts as the generalised force -f rel
-            b[nm : 2 * nm, 2 * na + i] = -minv @ rel[im]
+            # a tension f acts as the generalised force -f (r_carbody - r_bogie)
+            forces.append((f"f{i + 1}", model.point_row(bogie, xb)
+                           - model.point_row("carbody", xb)))
+    return _statespace(vehicle, model, kinds, xs, forces)
+
+
+def _statespace(vehicle: Vehicle, model: LinearModel, kinds: Sequence[str],
+                xs: NDArray[np.float64],
+                forces: Sequence[tuple[str, NDArray[np.float64]]]) -> StateSpace:
+    """:func:`statespace` with force inputs ``(name, generalised force per newton)``."""
+    a, b0, b1, p, v, im, il = _coordinate_maps(model)
+    ns, na = a.shape[0], b0.shape[1]
+    nm = im.size
+    n_act = len(forces)
+    b = np.hstack([b0, b1, np.zeros((ns, n_act))])
+    if forces:
+        b[:, 2 * na :] = _force_columns(model, im, il, np.column_stack([g for _, g in forces]))
+    w = np.zeros((len(model.dof_names), b.shape[1]))
+    w[il] = b[2 * nm :]  # q_l' = A_l x + B_l w; q_m' is a state
     acc_a, acc_b = a[nm : 2 * nm], b[nm : 2 * nm]
     rows_c: list[NDArray[np.float64]] = []
     rows_d: list[NDArray[np.float64]] = []
@@ -468,9 +495,6 @@ def statespace(
         names.append(name)
         units.append("m/s^2")
         text.append(what)
-
-    def pad(wrow: NDArray[np.float64]) -> NDArray[np.float64]:
-        return np.concatenate([wrow, np.zeros(n_act)])
 
     for kind in kinds:
         if kind == "acceleration":
@@ -487,13 +511,13 @@ def statespace(
                 if e.name.endswith((".bushing", ".damper")) or isinstance(e, Skyhook):
                     continue
                 rel = _relative_row(model, e)
-                d = np.zeros(2 * na)
+                d = np.zeros(b.shape[1])
                 j = _axle(model, e)
                 if j is not None:
                     d[j] = -1.0
                 label = e.name.removesuffix(".spring")
                 rows_c.append(rel @ p)
-                rows_d.append(pad(d))
+                rows_d.append(d)
                 names.append(_signal(label) + "_extension")
                 units.append("m")
                 text.append(f"extension of {label} (positive when stretched)")
@@ -502,7 +526,7 @@ def statespace(
                 if isinstance(e, Skyhook):
                     gain = _skyhook_rows(model, e)
                     rows_c.append(gain @ v)
-                    rows_d.append(pad(gain @ w))
+                    rows_d.append(gain @ w)
                     names.append(_signal(e.name) + "_force")
                     units.append("N")
                     text.append(f"force of {e.name} (positive in tension)")
@@ -516,7 +540,7 @@ def statespace(
                     d[na + j] -= e.damping
                 label = e.name.removesuffix(".damper")
                 rows_c.append(rel @ v)
-                rows_d.append(pad(d))
+                rows_d.append(d)
                 names.append(_signal(label) + "_damper_force")
                 units.append("N")
                 text.append(f"force of the damper of {label} (positive in tension)")
@@ -527,7 +551,7 @@ def statespace(
     state_units = tuple(_unit(d, False) for d in massive) + tuple(
         _unit(d, True) for d in massive) + ("m",) * nl
     inputs = ([f"u{j + 1}" for j in range(na)] + [f"du{j + 1}" for j in range(na)]
-              + [f"f{i + 1}" for i in range(n_act)])
+              + [name for name, _ in forces])
     return StateSpace(
         a=a, b=b, c=np.array(rows_c).reshape(len(rows_c), ns),
         d=np.array(rows_d).reshape(len(rows_d), b.shape[1]),
