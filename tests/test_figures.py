@@ -370,6 +370,13 @@ COMMANDS = {
                  ("x = 0, 9.6 m", "120 km/h", "seed 0"), 0),
     "plot": (["plot", "CUBE", "--x", "9.6", "--fix", "zeta_primary=0.3", "--out",
               "OUT/map.png"], "map.png", ("zeta_b = 0.3", "x = 9.6 m"), 0),
+    "robust": (["robust", "--speed-kmh", "120:200:2", "--x", "9.6", "--out", "OUT"],
+               "robust.png", ("x = 9.6 m", "Passenger car", "120-200 km/h"), 1),
+    "pareto": (["pareto", "--speed-kmh", "160", "--zeta-primary", "0.1:0.6:4",
+                "--zeta-secondary", "0.05:0.4:5", "--out", "OUT"], "pareto.png",
+               ("160 km/h", "x = 0 m"), None),
+    "sensitivity": (["sensitivity", "--speed-kmh", "160", "--samples", "8", "--out", "OUT"],
+                    "sensitivity.png", ("160 km/h", "x = 9.6 m"), 0),
 }
 
 
@@ -383,7 +390,9 @@ def test_every_figure_of_the_commands(captured, tmp_path, cube, key):
     files = json.loads(r.stdout)["files"]
     assert any(Path(f).name == name for f in files), files
     assert name in captured, sorted(captured)
-    assert check_figure(captured[name], f"{key}: {name}", needles) == n_optima
+    labelled = check_figure(captured[name], f"{key}: {name}", needles)
+    if n_optima is not None:  # the front's labelled ends depend on the front
+        assert labelled == n_optima
 
 
 # ------------------------------------------------- shared figures of the other studies

@@ -217,7 +217,7 @@ def optimize(vehicle: Path | None, speed_kmh: float, target: str,
                                       filtering=mode).carbody[0])
     written = []
     if out is not None:
-        written = _write_curve(out, r)
+        written = _write_curve(out, r, v)
     data: dict[str, Any] = {
         "target": target,
         "criterion": criterion,
@@ -306,7 +306,7 @@ def _plot_modes(v: Any, model: Any, m: Any, scaled: Any, out: Path) -> Path:
     return save(fig, out / "modes.png")
 
 
-def _write_curve(out: Path, r: Any) -> list[Path]:
+def _write_curve(out: Path, r: Any, v: Any) -> list[Path]:
     import numpy as np
 
     from ..io import write_csv_atomic
@@ -320,8 +320,10 @@ def _write_curve(out: Path, r: Any) -> list[Path]:
         ["damping_ratio", column],
         np.column_stack([r.curve_damping_ratio, r.curve_rms]),
     )
-    fig, ax = new_axes(figsize=(7, 4))
-    r.plot(ax=ax)
+    from ..plots import design_label
+
+    fig, ax = new_axes(figsize=(7, 4.2))
+    r.plot(ax=ax, design=design_label(v, damping=False))
     return [csv, save(fig, out / "optimum_curve.png")]
 
 
@@ -376,8 +378,10 @@ def frf(vehicle: Path | None, speed_kmh: float, xs: tuple[float, ...], bogie_pit
             data_cols += [np.abs(r.bogie_pitch), np.degrees(np.angle(r.bogie_pitch))]
         _make_out(out)
         written.append(write_csv_atomic(out / "frf.csv", cols, np.column_stack(data_cols)))
+        from ..plots import design_label
+
         fig, ax = new_axes(figsize=(8, 4.5))
-        r.plot(ax=ax)
+        r.plot(ax=ax, design=design_label(v))
         written.append(save(fig, out / "frf.png"))
     peaks = [
         [f"x = {xi:g} m", f"{f[int(np.argmax(np.abs(r.carbody[:, j])))]:.3f}",

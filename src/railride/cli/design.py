@@ -116,19 +116,11 @@ def robust(vehicle: Path | None, speeds: str, x: float, objective: str, weights:
                           for f, m in err.problems]) from None
     files = []
     if out is not None:
-        from ..plots import new_axes
+        from ..plots import design_label, plot_robust
 
-        fig, ax = new_axes(figsize=(7, 5))
-        z = np.where(np.isfinite(r.grid_objective), r.grid_objective, np.nan)
-        mesh = ax.pcolormesh(r.grid_zeta_secondary, r.grid_zeta_primary, z, shading="auto")
-        fig.colorbar(mesh, ax=ax, label=f"{objective} {criterion} over the speeds")
-        ax.plot([r.zeta_secondary], [r.zeta_primary], "r*", ms=14, label="optimum")
-        ax.set_xlabel("secondary damping ratio $\\zeta_c$")
-        ax.set_ylabel("primary damping ratio $\\zeta_b$")
-        ax.set_title(f"Robust damping, {sp.min():g}-{sp.max():g} km/h, x = {x:g} m"
-                     + ("" if bogie_pitch_cap is None else
-                        f", bogie pitch <= {bogie_pitch_cap:g} m/s$^2$ (blank: not met)"))
-        ax.legend()
+        ax = plot_robust(r, criterion=criterion, objective=objective, x=x,
+                         design=design_label(v, damping=False))
+        fig = ax.get_figure()
         files.append(_save_figure(fig, out, "robust.png"))
     data = {
         "zeta_primary": r.zeta_primary,
@@ -208,17 +200,12 @@ def pareto(vehicle: Path | None, speed_kmh: float, x: float, zp: str, zs: str,
         designs, objectives = designs[order], objectives[order]
     files = []
     if out is not None:
-        from ..plots import new_axes
+        from ..plots import design_label, plot_pareto
 
-        fig, ax = new_axes(figsize=(7, 4.5))
-        ax.plot(a, b, ".", color="0.7", ms=3, label="grid designs")
-        ax.plot(objectives[:, 0], objectives[:, 1], "o-", ms=4, label=f"Pareto front ({method})")
-        ax.set_xlabel("EN 12299 N = 6 $a_{wb}$" if criterion == "comfort"
-                      else "car body RMS [m/s$^2$]")
-        ax.set_ylabel("bogie pitch RMS [m/s$^2$]")
-        ax.set_title(f"{speed_kmh:g} km/h, car body at x = {x:g} m")
-        ax.grid(True, alpha=0.3)
-        ax.legend()
+        ax = plot_pareto(a, b, objectives[:, 0], objectives[:, 1], criterion=criterion,
+                         speed_kmh=speed_kmh, x=x, method=method, zeta_primary=zz_p.ravel(),
+                         front_designs=designs, design=design_label(v, damping=False))
+        fig = ax.get_figure()
         files.append(_save_figure(fig, out, "pareto.png"))
     data = {
         "method": method,
@@ -258,7 +245,6 @@ def sensitivity(vehicle: Path | None, speed_kmh: float, target: str, spread: flo
                 lambda_min: float | None, lambda_max: float | None, out: Path | None,
                 as_json: bool) -> None:
     """Sobol indices of the optimal secondary damping against masses and stiffnesses."""
-    import numpy as np
 
     from ..design import optimum_sensitivity
 
@@ -277,16 +263,14 @@ def sensitivity(vehicle: Path | None, speed_kmh: float, target: str, spread: flo
                           for f, m in err.problems]) from None
     files = []
     if out is not None:
-        from ..plots import new_axes
+        from ..optimize import parse_target
+        from ..plots import plot_sobol
 
-        fig, ax = new_axes(figsize=(7, 4))
-        pos = np.arange(len(r.names))
-        ax.bar(pos - 0.2, r.first_order, 0.4, yerr=r.first_order_conf, label="first order")
-        ax.bar(pos + 0.2, r.total, 0.4, yerr=r.total_conf, label="total")
-        ax.set_xticks(pos, r.names, rotation=15)
-        ax.set_ylabel("Sobol index [-]")
-        ax.set_title(f"Optimal zeta_c ({target}, {speed_kmh:g} km/h), +-{spread:.0%}")
-        ax.legend()
+        tgt = parse_target(target, v)
+        ax = plot_sobol(r, title=f"{v.name}: optimal $\\zeta_c$, {tgt.label} (x = {tgt.x:g} m), "
+                                 f"{speed_kmh:g} km/h, masses and stiffnesses "
+                                 f"±{spread:.0%}")
+        fig = ax.get_figure()
         files.append(_save_figure(fig, out, "sensitivity.png"))
     interval = {"kind": "bootstrap", "level": 0.95, "resamples": r.bootstrap,
                 "half_width": "1.96 standard deviations of the index over the bootstrap "

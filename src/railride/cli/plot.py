@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import click
@@ -46,6 +47,10 @@ def plot(cube: Path, variable: str, x: float | None, fixes: tuple[str, ...],
         raise InputError([("CUBE", f"not a netCDF file of railride sweep: {str(cube)!r} "
                                    f"({err})")]) from None
     with ds:
+        try:
+            vehicle = json.loads(ds.attrs.get("vehicle", "{}")).get("name")
+        except (TypeError, ValueError, AttributeError):
+            vehicle = None
         if variable not in ds.data_vars:
             raise InputError([("--var", f"must be one of {', '.join(map(str, ds.data_vars))}, "
                                         f"got {variable!r}")])
@@ -89,7 +94,7 @@ def plot(cube: Path, variable: str, x: float | None, fixes: tuple[str, ...],
         raise InputError([("--out", f"must not be the cube itself: {str(target)!r}")])
     _make_out(target.parent)
     fig, ax = new_axes(figsize=(7, 4.5))
-    plot_sweep_heatmap(da, ax=ax)
+    plot_sweep_heatmap(da, ax=ax, design=vehicle)
     save(fig, target)
     held = {str(k): float(v.values) for k, v in da.coords.items() if v.ndim == 0}
     data = {"cube": str(cube), "variable": variable, "axes": free, "fixed": held,
