@@ -1,10 +1,10 @@
 """``railride app`` in a real browser: a headless Chromium driven by Playwright.
 
 The server is the command itself (``railride app --port N --no-browser --cube CUBE``, in a
-subprocess on a free port of 127.0.0.1). Each test opens its own page (its own session),
-acts on it as a user would, and checks the page's numbers against the API, read from the
-readout's ``data-`` attributes and the plots' Bokeh data sources, not from pixels. A
-screenshot after each step goes to ``out/app/`` for people to look at.
+subprocess on a free port of 127.0.0.1). Each test opens its own page (its own session)
+and takes steps on it as a user would; each step checks the page's numbers against the
+API, read from the readout's ``data-`` attributes and the plots' Bokeh data sources, not
+from pixels. A screenshot after each step goes to ``out/app/`` for people to look at.
 
 Chromium is Debian's (``apt-get install -y chromium``, ``make browser``); Playwright is
 pointed at it, since no browser is downloaded. Without Playwright or Chromium the module is
@@ -201,7 +201,7 @@ def cli_error(tmp: Path, name: str, *args: str) -> str:
     return text.removeprefix("Error: ")
 
 
-def test_page_loads_with_the_api_numbers(page: Any) -> None:
+def step_loaded(page: Any) -> None:
     d = readout(page)
     assert d["state"] == "ok"
     assert d["vehicle"] == "Passenger car of the reference paper"
@@ -217,7 +217,7 @@ def test_page_loads_with_the_api_numbers(page: Any) -> None:
     shot(page, "01-loaded")
 
 
-def test_secondary_damping_slider_gives_the_api_rms(page: Any) -> None:
+def step_secondary_damping_slider(page: Any) -> None:
     first = before = readout(page)
     handle = page.locator(".ctl-zeta_secondary .noUi-handle").first
     box = handle.bounding_box()
@@ -253,11 +253,11 @@ def _notch(frf: dict[str, Any], column: int, expected: float) -> float:
     return float(f[k])
 
 
-def test_speed_moves_the_wheelbase_notch(page: Any) -> None:
+def step_speed_moves_the_wheelbase_notch(page: Any) -> None:
     a1 = rr.paper_vehicle().a1
     found = {}
     for speed_kmh in (160.0, 200.0):
-        if speed_kmh != 160.0:
+        if speed_kmh != float(readout(page)["speedKmh"]):
             before = readout(page)["update"]
             type_value(page, "speed_kmh", f"{speed_kmh:g}")
             wait_update(page, before, state="ok", speedKmh=repr(speed_kmh))
@@ -279,7 +279,7 @@ def test_speed_moves_the_wheelbase_notch(page: Any) -> None:
     shot(page, "03-speed-200")
 
 
-def test_upload_a_vehicle(page: Any) -> None:
+def step_upload_a_vehicle(page: Any) -> None:
     before = readout(page)["update"]
     path = EXAMPLES / "flexible_vehicle.toml"
     page.locator(".ctl-upload input[type=file]").set_input_files(str(path))
@@ -292,10 +292,10 @@ def test_upload_a_vehicle(page: Any) -> None:
     marks = source(page, "frf_modes")["f"]
     np.testing.assert_allclose(marks, m.natural_frequencies_hz, rtol=RTOL)
     assert any(lab.startswith("carbody.bend") for lab in m.labels)
-    shot(page, "04-upload-flexible")
+    shot(page, "08-upload-flexible")
 
 
-def test_broken_upload_and_bad_values_show_the_cli_message(page: Any, tmp_path: Path) -> None:
+def step_broken_upload_and_bad_values(page: Any, tmp_path: Path) -> None:
     text = (EXAMPLES / "paper_vehicle.toml").read_text(encoding="utf-8")
     broken = tmp_path / "broken.toml"
     broken.write_text(text.replace("[geometry]", "[geometry"), encoding="utf-8")
@@ -343,7 +343,7 @@ def test_broken_upload_and_bad_values_show_the_cli_message(page: Any, tmp_path: 
     shot(page, "07-working-again")
 
 
-def test_download_reads_back_in_the_cli(page: Any, tmp_path: Path) -> None:
+def step_download_reads_back_in_the_cli(page: Any, tmp_path: Path) -> None:
     before = readout(page)["update"]
     type_value(page, "secondary.stiffness_n_per_m", "500000")
     d = wait_update(page, before, state="ok")
@@ -361,8 +361,9 @@ def test_download_reads_back_in_the_cli(page: Any, tmp_path: Path) -> None:
         capture_output=True, text=True, check=True)
     np.testing.assert_allclose(json.loads(out.stdout)["rms_m_s2"], d["rms"], rtol=RTOL,
                                atol=0)
-    assert "railride rms design.toml --speed-kmh 160" in path.read_text(encoding="utf-8")
-    shot(page, "08-download")
+    assert f"railride rms design.toml --speed-kmh {float(d['speedKmh']):g}" in path.read_text(
+        encoding="utf-8")
+    shot(page, "04-download")
 
 
 def test_sweep_cube_heat_map(page: Any, cube: Path) -> None:
@@ -394,3 +395,19 @@ def test_sweep_cube_heat_map(page: Any, cube: Path) -> None:
     cursor.wait_for()
     assert float(cursor.get_attribute("data-value")) in set(want.tolist())
     shot(page, "09-cube")
+
+
+# Each test is one session of the page (a page load costs seconds on a busy machine), its
+# steps in the order a user would take them.
+
+
+def test_slider_speed_and_download(page: Any, tmp_path: Path) -> None:
+    step_loaded(page)
+    step_secondary_damping_slider(page)
+    step_speed_moves_the_wheelbase_notch(page)
+    step_download_reads_back_in_the_cli(page, tmp_path)
+
+
+def test_refused_values_and_uploads(page: Any, tmp_path: Path) -> None:
+    step_broken_upload_and_bad_values(page, tmp_path)
+    step_upload_a_vehicle(page)

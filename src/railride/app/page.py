@@ -349,8 +349,9 @@ class Explorer:
         from bokeh.models.annotations import LabelSet
         from bokeh.plotting import figure
 
-        def fig(title: str, x_label: str, y_label: str, **kw: Any) -> Any:
-            f = figure(title=title, height=PLOT_HEIGHT, sizing_mode="stretch_width",
+        def fig(title: str, x_label: str, y_label: str, height: int = PLOT_HEIGHT,
+                **kw: Any) -> Any:
+            f = figure(title=title, height=height, sizing_mode="stretch_width",
                        x_axis_label=x_label, y_axis_label=y_label,
                        tools="pan,wheel_zoom,box_zoom,reset,save", **kw)
             f.toolbar.logo = None
@@ -368,7 +369,7 @@ class Explorer:
         s["modes"] = ColumnDataSource({"f": [], "label": []}, name="frf_modes")
         s["notches"] = ColumnDataSource({"f": [], "label": []}, name="frf_notches")
         frf = fig("Frequency response |H| at the points", "frequency [Hz]",
-                  "|H| = |z''/η''| [-]", y_axis_type="log", x_range=Range1d(start=0.0, end=30.0),
+                  "|H| = |z''/η''| [-]", y_axis_type="log", height=PLOT_HEIGHT + 45, x_range=Range1d(start=0.0, end=30.0),
                   y_range=Range1d(start=1e-3, end=30.0))
         frf.vspan(x="f", source=s["modes"], line_color="#777777", line_dash="dotted",
                   line_width=1, legend_label="modes (undamped)")
@@ -385,17 +386,21 @@ class Explorer:
         frf.add_tools(HoverTool(renderers=[r], tooltips=[("", "@label"),
                                                          ("f [Hz]", "$x{0.00}"),
                                                          ("|H|", "$y{0.0000}")]))
-        frf.legend.location = "top_right"
-        frf.legend.label_text_font_size = "8pt"
-        frf.legend.background_fill_alpha = 0.6
-        frf.legend.spacing = 0
-        frf.legend.padding = 4
+        legend = frf.legend[0]
+        frf.add_layout(legend, "below")  # outside: the curves fill the frame
+        legend.orientation = "horizontal"
+        legend.ncols = 3
+        legend.label_text_font_size = "8pt"
+        legend.spacing = 2
+        legend.padding = 2
+        legend.margin = 2
 
         # acceleration PSD, one-sided over Hz
         s["psd"] = lines()
         s["psd"].name = "psd"
         psd = fig("Car body acceleration PSD (one-sided)", "frequency [Hz]",
-                  "PSD [(m/s²)²/Hz]", x_axis_type="log", y_axis_type="log")
+                  "PSD [(m/s²)²/Hz]", x_axis_type="log", y_axis_type="log",
+                  height=PLOT_HEIGHT + 45)
         r = psd.multi_line("xs", "ys", source=s["psd"], line_color="colour",
                            legend_field="label", line_width=1.5)
         psd.add_tools(HoverTool(renderers=[r], tooltips=[("", "@label"),
@@ -564,6 +569,13 @@ class Explorer:
                     f"[{lo:.4g}, {hi:.4g}] Hz, filtering {i.filtering}, track {i.track_name}")
         stale = (' <span class="stale" style="color:#b00020">(the last good design: a value '
                  'is refused)</span>' if state == "error" and i is not None else "")
+        damping = ""
+        if i is not None:
+            v = i.vehicle
+            damping = (f'<div style="font-size:12px">ζb = {v.primary_damping_ratio:.4f} '
+                       f'(c1 = {v.primary_damping / 1e3:.3f} kN s/m), '
+                       f'ζc = {v.secondary_damping_ratio:.4f} '
+                       f'(c2 = {v.secondary_damping / 1e3:.3f} kN s/m), per side</div>')
         cli = (f'<div style="font-size:11px;color:#555">The same numbers: <code>'
                f'{html.escape(form.cli_command(i))}</code> with the downloaded file</div>'
                if i is not None else "")
@@ -573,7 +585,7 @@ class Explorer:
             f'<div id="readout" {attr_text}><div><b>{html.escape(head)}</b>{stale}</div>'
             f'<table style="font-size:13px"><tr><th align="left">point</th>'
             f'<th align="left">RMS [m/s²]</th><th align="left">error estimate</th></tr>'
-            f'{rows}</table>{error}{cli}</div>')
+            f'{rows}</table>{error}{damping}{cli}</div>')
         self._write_status()
 
     def _write_status(self) -> None:
