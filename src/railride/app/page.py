@@ -369,8 +369,8 @@ class Explorer:
         s["modes"] = ColumnDataSource({"f": [], "label": []}, name="frf_modes")
         s["notches"] = ColumnDataSource({"f": [], "label": []}, name="frf_notches")
         frf = fig("Frequency response |H| at the points", "frequency [Hz]",
-                  "|H| = |z''/η''| [-]", y_axis_type="log", height=PLOT_HEIGHT + 45, x_range=Range1d(start=0.0, end=30.0),
-                  y_range=Range1d(start=1e-3, end=30.0))
+                  "|H| = |z''/η''| [-]", y_axis_type="log", height=PLOT_HEIGHT + 45,
+                  x_range=Range1d(start=0.0, end=30.0), y_range=Range1d(start=1e-3, end=30.0))
         frf.vspan(x="f", source=s["modes"], line_color="#777777", line_dash="dotted",
                   line_width=1, legend_label="modes (undamped)")
         frf.vspan(x="f", source=s["notches"], line_color="#d62728", line_dash="dashed",
