@@ -229,7 +229,7 @@ class Explorer:
 
         self._holding = True
         try:
-            with hold():
+            with hold(None):
                 yield
         finally:
             self._holding = False
@@ -516,7 +516,7 @@ class Explorer:
         self.inputs, self.views = inputs, views
         from panel.io import hold
 
-        with hold():
+        with hold(None):
             self._write_views(views)
             self._write_readout()
 
