@@ -87,7 +87,7 @@ def _sensitivity_agreement() -> dict[str, float]:
         ref = sobol_indices(one, bounds, SENSITIVITY_PARAMETERS, n=32, seed=0)
         t_ref = time.perf_counter() - t0
         t0 = time.perf_counter()
-        got = optimum_sensitivity(v, 160.0, n=32, seed=0)
+        got = optimum_sensitivity(v, speed_kmh=160.0, n=32, seed=0)
         t_got = time.perf_counter() - t0
     return {
         "first_order_max_relative_difference": _relative(got.first_order, ref.first_order),
@@ -111,7 +111,7 @@ def _flexible_agreement() -> dict[str, float]:
     v = railride.paper_vehicle()
     freqs, speeds = np.linspace(8.0, 14.0, 13), np.array([120.0, 180.0, 240.0])
     t0 = time.perf_counter()
-    s = flexible_study(v, freqs, speeds)
+    s = flexible_study(v, freqs, speed_kmh=speeds)
     t_got = time.perf_counter() - t0
 
     def best(w: railride.Vehicle, kmh: float) -> tuple[float, float]:

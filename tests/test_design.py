@@ -31,13 +31,14 @@ def _worst(z_p: float, z_s: float, x: float = 9.6) -> float:
 
 @pytest.fixture(scope="module")
 def robust():
-    return robust_damping(railride.paper_vehicle(), SPEEDS, x=9.6, band=BAND, grid=(8, 8))
+    return robust_damping(railride.paper_vehicle(), speed_kmh=SPEEDS, x=9.6, band=BAND, grid=(8, 8))
 
 
 def test_robust_optimum_no_worse_than_single_speed_optima_at_their_worst(robust):
     assert robust.objective == pytest.approx(robust.per_speed.max(), rel=1e-12)
     for kmh in SPEEDS:
-        single = robust_damping(railride.paper_vehicle(), [kmh], x=9.6, band=BAND, grid=(8, 8))
+        single = robust_damping(railride.paper_vehicle(), speed_kmh=[kmh], x=9.6, band=BAND,
+                                grid=(8, 8))
         assert robust.objective <= _worst(single.zeta_primary, single.zeta_secondary) + 1e-12
 
 
@@ -47,25 +48,27 @@ def test_robust_refinement_beats_the_grid(robust):
 
 def test_weighted_mean_objective():
     w = [1.0, 0.0, 0.0, 0.0]  # all the weight on 120 km/h: the single-speed optimum
-    r = robust_damping(railride.paper_vehicle(), SPEEDS, x=9.6, band=BAND, objective="mean",
+    r = robust_damping(railride.paper_vehicle(), speed_kmh=SPEEDS, x=9.6, band=BAND,
+                       objective="mean",
                        weights=w, grid=(8, 8))
-    single = robust_damping(railride.paper_vehicle(), [120.0], x=9.6, band=BAND, grid=(8, 8))
+    single = robust_damping(railride.paper_vehicle(), speed_kmh=[120.0], x=9.6, band=BAND,
+                            grid=(8, 8))
     assert r.objective == pytest.approx(single.objective, rel=1e-3)
 
 
 def test_bogie_pitch_cap_is_honoured():
     cap = 3.0
-    r = robust_damping(railride.paper_vehicle(), SPEEDS, x=9.6, band=BAND, grid=(8, 8),
+    r = robust_damping(railride.paper_vehicle(), speed_kmh=SPEEDS, x=9.6, band=BAND, grid=(8, 8),
                        bogie_pitch_cap=cap)
     assert r.feasible
     assert np.all(r.bogie_pitch <= cap * (1 + 1e-9))
-    free = robust_damping(railride.paper_vehicle(), SPEEDS, x=9.6, band=BAND, grid=(8, 8))
+    free = robust_damping(railride.paper_vehicle(), speed_kmh=SPEEDS, x=9.6, band=BAND, grid=(8, 8))
     assert free.bogie_pitch.max() > cap  # the cap is active
     assert r.objective >= free.objective - 1e-12
 
 
 def test_unreachable_cap_reported():
-    r = robust_damping(railride.paper_vehicle(), SPEEDS, x=9.6, band=BAND, grid=(6, 6),
+    r = robust_damping(railride.paper_vehicle(), speed_kmh=SPEEDS, x=9.6, band=BAND, grid=(6, 6),
                        bogie_pitch_cap=0.5)
     assert not r.feasible
 
@@ -76,7 +79,7 @@ def test_unreachable_cap_reported():
 ])
 def test_robust_bad_input(kwargs, field):
     with pytest.raises(InputError, match=field):
-        robust_damping(railride.paper_vehicle(), SPEEDS, band=BAND, **kwargs)
+        robust_damping(railride.paper_vehicle(), speed_kmh=SPEEDS, band=BAND, **kwargs)
 
 
 @settings(max_examples=40, deadline=None)
@@ -156,7 +159,8 @@ def test_nsga2_front_is_non_dominated_and_close_to_the_grid_front():
     from railride.sweep import parse_range, run_sweep
 
     v = railride.paper_vehicle()
-    designs, obj = pareto_nsga2(v, 200.0, band=BAND, population=24, generations=12, seed=3)
+    designs, obj = pareto_nsga2(v, speed_kmh=200.0, band=BAND, population=24, generations=12,
+                                seed=3)
     assert designs.shape[1] == 2 and obj.shape == (designs.shape[0], 2)
     for i in range(len(obj)):
         for j in range(len(obj)):
@@ -252,7 +256,7 @@ def test_sobol_intervals_explained():
 
 def test_robust_result_records_its_criterion(robust):
     assert robust.criterion == "rms"
-    r = robust_damping(railride.paper_vehicle(), [160.0], x=9.6, band=BAND, grid=(4, 4),
+    r = robust_damping(railride.paper_vehicle(), speed_kmh=[160.0], x=9.6, band=BAND, grid=(4, 4),
                        criterion="comfort")
     assert r.criterion == "comfort" and r.to_dict()["criterion"] == "comfort"
     # the comfort index is 6 a_wb: the same pair's Wb-weighted RMS, times 6

@@ -409,7 +409,7 @@ def test_robust_map_is_smooth_with_a_labelled_colour_bar(captured, tmp_path):
     from railride.design import robust_damping
 
     v = railride.paper_vehicle()
-    r = robust_damping(v, [120.0, 200.0], x=9.6, grid=(6, 6))
+    r = robust_damping(v, speed_kmh=[120.0, 200.0], x=9.6, grid=(6, 6))
     ax = plots.plot_robust(r, objective="worst", x=9.6, design=plots.design_label(v, damping=False))
     fig = _save(ax, tmp_path / "robust.png")
     assert check_figure(fig, "robust.png", ("x = 9.6 m", "Passenger car", "120-200 km/h")) == 1

@@ -40,7 +40,7 @@ def test_comfort_map_title_names_the_damping_mapped(tmp_path, monkeypatch, zb, z
     import matplotlib.pyplot as plt
 
     v = railride.paper_vehicle().with_damping_ratios(primary=zb, secondary=zc)
-    m = comfort_map(v, np.array([80.0, 160.0]), np.array([0.0, 9.6]))
+    m = comfort_map(v, speed_kmh=np.array([80.0, 160.0]), x=np.array([0.0, 9.6]))
     assert (m.zeta_primary, m.zeta_secondary) == (zb, zc)
     captured = {}
     real_save = plots.save

@@ -54,7 +54,7 @@ def _psd() -> Any:
 
 
 def _robust() -> Any:
-    return robust_damping(railride.paper_vehicle(), [120.0, 200.0], x=9.6, grid=(4, 4))
+    return robust_damping(railride.paper_vehicle(), speed_kmh=[120.0, 200.0], x=9.6, grid=(4, 4))
 
 
 def _sobol() -> Any:

@@ -49,3 +49,37 @@ def test_comfort_and_simulate_take_speed_kmh() -> None:
     np.testing.assert_allclose(s2.carbody, s1.carbody, rtol=1e-12, atol=1e-15)
     with pytest.raises(InputError, match="length"):
         railride.simulate.simulate(v, speed_kmh=120.0, seed=2)
+
+
+def test_every_speed_taking_function_takes_speed_kmh() -> None:
+    v = railride.paper_vehicle()
+    a = railride.rms(v, 120 / 3.6, [0.0, 9.6], bogie_pitch=True)
+    b = railride.rms(v, x=[0.0, 9.6], speed_kmh=120.0, bogie_pitch=True)
+    np.testing.assert_allclose(b.carbody, a.carbody, rtol=1e-12)
+    f = np.linspace(0.5, 20.0, 40)
+    h1 = railride.frequency_response(v, f, 120 / 3.6, [9.6])
+    h2 = railride.frequency_response(v, f, x=[9.6], speed_kmh=120.0)
+    np.testing.assert_allclose(h2.carbody, h1.carbody, rtol=1e-12)
+    p1 = railride.acceleration_psd(v, f, 120 / 3.6, [0.0])
+    p2 = railride.acceleration_psd(v, f, speed_kmh=120.0)
+    np.testing.assert_allclose(p2.carbody, p1.carbody, rtol=1e-12)
+    from railride.studies import comfort_map
+
+    m1 = comfort_map(v, x=[0.0, 9.6], speed_kmh=[80.0, 160.0])
+    m2 = comfort_map(v, x=[0.0, 9.6], speed=[80 / 3.6, 160 / 3.6])
+    np.testing.assert_allclose(m2.comfort_index_n, m1.comfort_index_n, rtol=1e-12)
+    np.testing.assert_allclose(m2.speed_kmh, [80.0, 160.0], rtol=1e-15)
+
+
+def test_km_h_studies_refuse_a_positional_speed() -> None:
+    # they took km/h positionally before; a positional speed now fails loudly instead of
+    # being read in m/s
+    from railride.design import robust_damping
+    from railride.studies import flexible_study
+
+    with pytest.raises(TypeError):
+        robust_damping(railride.paper_vehicle(), [120.0])  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        flexible_study(railride.paper_vehicle(), [10.0], [120.0])  # type: ignore[misc]
+    with pytest.raises(InputError, match="give the speed"):
+        robust_damping(railride.paper_vehicle())

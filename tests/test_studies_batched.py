@@ -262,7 +262,7 @@ def test_sensitivity_equals_the_one_at_a_time_reference():
     with pytest.warns(RailrideWarning, match="too few"):
         ref = design.sobol_indices(optimum, bounds, names, n=8, seed=4)
     with pytest.warns(RailrideWarning, match="too few"):
-        got = design.optimum_sensitivity(v, 200.0, "centre", n=8, seed=4)
+        got = design.optimum_sensitivity(v, speed_kmh=200.0, target="centre", n=8, seed=4)
     np.testing.assert_allclose(got.first_order, ref.first_order, rtol=1e-6, atol=1e-6)
     np.testing.assert_allclose(got.total, ref.total, rtol=1e-6, atol=1e-6)
     np.testing.assert_allclose(got.first_order_conf, ref.first_order_conf, rtol=1e-6)
@@ -272,7 +272,7 @@ def test_sensitivity_equals_the_one_at_a_time_reference():
 def test_flexible_study_equals_the_one_at_a_time_reference():
     v = railride.paper_vehicle()
     freqs, speeds = np.array([9.0, 12.5]), np.array([120.0, 240.0])
-    s = flexible_study(v, freqs, speeds)
+    s = flexible_study(v, freqs, speed_kmh=speeds)
     for i, f in enumerate(freqs):
         for j, kmh in enumerate(speeds):
             r = optimal_damping(_flexible(float(f)), kmh / 3.6, "centre", criterion="comfort",
@@ -289,7 +289,8 @@ def test_flexible_study_equals_the_one_at_a_time_reference():
 
 def test_flexible_study_bad_input_names_the_field():
     with pytest.raises(railride.InputError, match="damping_ratio"):
-        flexible_study(railride.paper_vehicle(), [10.0], [120.0], bending_damping_ratio=-1.0)
+        flexible_study(railride.paper_vehicle(), [10.0], speed_kmh=[120.0],
+                       bending_damping_ratio=-1.0)
 
 
 # -- the result contract of the studies ---------------------------------------------------
@@ -297,9 +298,9 @@ def test_flexible_study_bad_input_names_the_field():
 @pytest.fixture(scope="module")
 def studies():
     v = railride.paper_vehicle().with_damping_ratios(primary=0.245, secondary=0.18)
-    m = comfort_map(v, np.array([80.0, 160.0, 240.0]), np.array([-9.6, 0.0, 9.6]))
+    m = comfort_map(v, speed_kmh=np.array([80.0, 160.0, 240.0]), x=np.array([-9.6, 0.0, 9.6]))
     s = flexible_study(railride.paper_vehicle(), np.array([9.0, 11.0, 13.0]),
-                       np.array([120.0, 240.0]))
+                       speed_kmh=np.array([120.0, 240.0]))
     return {"ComfortMap": m, "FlexibleStudy": s}
 
 

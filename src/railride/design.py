@@ -43,7 +43,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import InputError, RailrideWarning, check_speed, check_work
+from .errors import InputError, RailrideWarning, check_speed, check_work, speed_in_kmh
 from .model import _ResultMixin
 from .spectra import DEFAULT_BAND, Band
 from .sweep import SweepSpec, run_sweep, sweep_block
@@ -130,8 +130,9 @@ def _values(blocks: dict[str, NDArray[np.float64]], criterion: str, ix: int) -> 
 
 def robust_damping(
     vehicle: Vehicle,
-    speeds_kmh: ArrayLike,
     *,
+    speed: ArrayLike | None = None,
+    speed_kmh: ArrayLike | None = None,
     x: float = 0.0,
     band: Band = DEFAULT_BAND,
     tracks: Sequence[TrackSpectrum] | None = None,
@@ -149,8 +150,11 @@ def robust_damping(
     ----------
     vehicle : Vehicle
         The design; its damping is replaced by the pairs searched.
-    speeds_kmh : array_like
-        The speed range [km/h].
+    speed : float or array_like, optional
+        Speed(s) [m/s]; or give ``speed_kmh`` [km/h] instead
+        (:func:`railride.errors.resolve_speed`).
+    speed_kmh : float or array_like, optional
+        The speed(s) in km/h.
     x : float
         Car body point [m].
     band : Band
@@ -176,7 +180,7 @@ def robust_damping(
         The pair [-], the objective (in the criterion's unit: m/s^2 or -), the criterion
         and the bogie pitch RMS [m/s^2] at each speed, the search grid and ``criterion``.
     """
-    speeds = np.atleast_1d(np.asarray(speeds_kmh, dtype=float))
+    speeds = np.atleast_1d(np.asarray(speed_in_kmh(speed, speed_kmh), dtype=float))
     if objective not in ("worst", "mean"):
         raise InputError([("objective", f"must be worst or mean, got {objective!r}")])
     if weights is not None and objective == "worst":
@@ -300,8 +304,9 @@ def pareto_front(a: ArrayLike, b: ArrayLike) -> NDArray[np.int64]:
 
 def pareto_nsga2(
     vehicle: Vehicle,
-    speed_kmh: float,
     *,
+    speed: float | None = None,
+    speed_kmh: float | None = None,
     x: float = 0.0,
     band: Band = DEFAULT_BAND,
     track: TrackSpectrum | None = None,
@@ -314,8 +319,40 @@ def pareto_nsga2(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The continuous Pareto front (car body criterion, bogie pitch RMS) by NSGA-II [2]_.
 
-    Needs the optional extra ``pymoo``. Returns ``(designs (n, 2), objectives (n, 2))``.
+    Needs the optional extra ``pymoo``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle; its damping ratios are the variables.
+    speed : float or array_like, optional
+        Speed(s) [m/s]; or give ``speed_kmh`` [km/h] instead
+        (:func:`railride.errors.resolve_speed`).
+    speed_kmh : float or array_like, optional
+        The speed(s) in km/h.
+    x : float
+        Car body position [m] of the car body criterion.
+    band : Band
+        Integration band.
+    track : TrackSpectrum, optional
+        Track spectrum; default the paper's.
+    criterion : {"rms", "comfort"}
+        Car body RMS acceleration [m/s^2] or EN 12299 ``N = 6 a_wb`` [-].
+    bounds_primary, bounds_secondary : (float, float)
+        Ranges of the primary and secondary damping ratios [-].
+    population, generations : int
+        NSGA-II's population size and number of generations.
+    seed : int
+        Seed of the search.
+
+    Returns
+    -------
+    designs : ndarray, shape (n, 2)
+        ``(zeta_b, zeta_c)`` of the front's designs [-].
+    objectives : ndarray, shape (n, 2)
+        Their car body criterion and bogie pitch RMS [m/s^2].
     """
+    speed_kmh = float(speed_in_kmh(speed, speed_kmh))
     try:
         from pymoo.algorithms.moo.nsga2 import NSGA2
         from pymoo.core.problem import Problem
@@ -553,9 +590,10 @@ SENSITIVITY_PARAMETERS = ("carbody_mass", "bogie_mass", "primary_stiffness",
 
 def optimum_sensitivity(
     vehicle: Vehicle,
-    speed_kmh: float,
-    target: str = "above-bogie",
     *,
+    speed: float | None = None,
+    speed_kmh: float | None = None,
+    target: str = "above-bogie",
     band: Band = DEFAULT_BAND,
     spread: float = 0.1,
     n: int = 32,
@@ -574,8 +612,11 @@ def optimum_sensitivity(
     ----------
     vehicle : Vehicle
         The nominal design; its damping ratios are kept for every sample.
-    speed_kmh : float
-        Speed [km/h].
+    speed : float or array_like, optional
+        Speed(s) [m/s]; or give ``speed_kmh`` [km/h] instead
+        (:func:`railride.errors.resolve_speed`).
+    speed_kmh : float or array_like, optional
+        The speed(s) in km/h.
     target : str
         ``"centre"``, ``"above-bogie"`` or ``"x=X"`` (X in m): the car body point whose
         optimal ``zeta_c`` is studied.
@@ -608,6 +649,7 @@ def optimum_sensitivity(
                                              f"{', '.join(SENSITIVITY_PARAMETERS)}")])
     if not 0 < spread < 1:
         raise InputError([("spread", f"must be between 0 and 1, got {spread!r}")])
+    speed_kmh = float(speed_in_kmh(speed, speed_kmh))
     speed = check_speed(speed_kmh / 3.6)
     nominal = [getattr(vehicle, p) for p in parameters]
     zeta_b, zeta_c = vehicle.primary_damping_ratio, vehicle.secondary_damping_ratio

@@ -22,6 +22,7 @@ __all__ = [
     "check_speed",
     "check_work",
     "resolve_speed",
+    "speed_in_kmh",
 ]
 
 import contextlib
@@ -194,6 +195,42 @@ def resolve_speed(speed: Any, speed_kmh: Any, name: str = "speed") -> Any:
         raise InputError([(f"{name}_kmh", f"must be a number [km/h], got {speed_kmh!r}")]) \
             from None
     return float(kmh) / 3.6 if kmh.ndim == 0 else kmh / 3.6
+
+
+def speed_in_kmh(speed: Any, speed_kmh: Any, name: str = "speed") -> Any:
+    """Like :func:`resolve_speed`, but in km/h: ``speed_kmh`` as given (no round trip
+    through m/s), or ``speed * 3.6``; for the functions whose results are laid out over
+    speeds in km/h (the sweep, the design studies).
+
+    Parameters
+    ----------
+    speed : float or array_like or None
+        Speed(s) [m/s].
+    speed_kmh : float or array_like or None
+        The same in km/h.
+    name : str
+        Argument name used in the message.
+
+    Returns
+    -------
+    float or ndarray
+        The speed(s) [km/h].
+
+    Raises
+    ------
+    InputError
+        If both or neither are given, or a value is not a number.
+    """
+    resolve_speed(speed, speed_kmh, name)
+    import numpy as np
+
+    given, unit = (speed_kmh, 1.0) if speed_kmh is not None else (speed, 3.6)
+    try:
+        arr = np.asarray(given, dtype=float) * unit
+    except (TypeError, ValueError):
+        field = f"{name}_kmh" if speed_kmh is not None else name
+        raise InputError([(field, f"must be numbers, got {given!r}")]) from None
+    return float(arr) if arr.ndim == 0 else arr
 
 
 class NonFiniteResultError(RailrideError):

@@ -41,7 +41,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import InputError, check_speed, check_work
+from .errors import InputError, check_speed, check_work, resolve_speed
 from .linalg import solve_pattern
 from .model import LinearModel, _ResultMixin, build_model
 from .vehicle import Vehicle
@@ -791,9 +791,10 @@ def check_frequency_points(n_points: int, vehicle: Vehicle, option: str = "frequ
 def frequency_response(
     vehicle: Vehicle,
     frequency: ArrayLike,
-    speed: float,
+    speed: float | None = None,
     x: ArrayLike = 0.0,
     *,
+    speed_kmh: float | None = None,
     bogie_pitch: bool = False,
     filtering: str | bool = "geometric",
 ) -> FrequencyResponse:
@@ -808,6 +809,8 @@ def frequency_response(
         Speed [m/s], > 0.
     x : float or array_like
         Car body positions [m] from the centre, positive towards the leading end.
+    speed_kmh : float, optional
+        The speed in km/h instead of ``speed`` (:func:`railride.errors.resolve_speed`).
     bogie_pitch : bool
         Also return the leading bogie's pitch above its axle.
     filtering : {"geometric", "none", "in-phase"}
@@ -820,7 +823,7 @@ def frequency_response(
     >>> round(float(abs(r.carbody[0, 0])), 12)
     1.0
     """
-    speed = check_speed(speed)
+    speed = check_speed(resolve_speed(speed, speed_kmh))
     f = np.atleast_1d(np.asarray(frequency, dtype=float))
     if f.size == 0:
         raise InputError([("frequency", "is empty")])

@@ -64,6 +64,7 @@ from .errors import (
     check_finite_positive,
     check_speed,
     check_work,
+    resolve_speed,
 )
 from .model import LinearModel, _ResultMixin, build_model
 from .response import (
@@ -1105,9 +1106,10 @@ def _as_model(vehicle: Vehicle | Sequence[Vehicle]) -> tuple[LinearModel, Vehicl
 
 def rms(
     vehicle: Vehicle | Sequence[Vehicle],
-    speed: float,
+    speed: float | None = None,
     x: ArrayLike = 0.0,
     *,
+    speed_kmh: float | None = None,
     band: Band = DEFAULT_BAND,
     track: TrackSpectrum | None = None,
     filtering: str | bool = "geometric",
@@ -1125,6 +1127,8 @@ def rms(
         Speed [m/s].
     x : float or array_like
         Car body positions [m] from the centre, positive towards the leading end.
+    speed_kmh : float, optional
+        The speed in km/h instead of ``speed`` (:func:`railride.errors.resolve_speed`).
     band : Band
         Integration band; default :data:`DEFAULT_BAND` (0.4-80 Hz). A
         :class:`TrackValidityWarning` says when it reaches outside the wavelengths the
@@ -1148,7 +1152,7 @@ def rms(
     >>> [round(float(v), 4) for v in r.carbody]
     [0.0614, 0.1462]
     """
-    speed = check_speed(speed)
+    speed = check_speed(resolve_speed(speed, speed_kmh))
     if not isinstance(band, Band):
         raise InputError([("band", f"must be a Band, got {band!r}")])
     mode = check_filtering(filtering)
@@ -1217,18 +1221,45 @@ class AccelerationPsd(_ResultMixin):
 def acceleration_psd(
     vehicle: Vehicle,
     frequency: ArrayLike,
-    speed: float,
+    speed: float | None = None,
     x: ArrayLike = 0.0,
     *,
+    speed_kmh: float | None = None,
     track: TrackSpectrum | None = None,
     filtering: str | bool = "geometric",
     bogie_pitch: bool = False,
 ) -> AccelerationPsd:
-    """Acceleration PSD, [1]_ eq. (19), at the given frequencies [Hz]."""
+    """Acceleration PSD, [1]_ eq. (19), at the given frequencies [Hz].
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle (one design).
+    frequency : array_like
+        Frequencies [Hz].
+    speed : float
+        Speed [m/s].
+    x : float or array_like
+        Car body positions [m] from the centre, positive towards the leading end.
+    speed_kmh : float, optional
+        The speed in km/h instead of ``speed`` (:func:`railride.errors.resolve_speed`).
+    track : TrackSpectrum, optional
+        Track irregularity spectrum; default the paper's.
+    filtering : {"geometric", "none", "in-phase"}
+        Input filtering of the axles, as in :func:`rms`.
+    bogie_pitch : bool
+        Also the leading bogie's pitch acceleration above the axle.
+
+    Returns
+    -------
+    AccelerationPsd
+        The one-sided acceleration PSDs [(m/s^2)^2/Hz] at ``frequency``.
+    """
     from .response import frequency_response
 
     r = frequency_response(
-        vehicle, frequency, speed, x, bogie_pitch=bogie_pitch, filtering=filtering
+        vehicle, frequency, speed, x, speed_kmh=speed_kmh, bogie_pitch=bogie_pitch,
+        filtering=filtering,
     )
     track = paper_track() if track is None else track
     omega = 2 * np.pi * r.frequency

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .comfort import en12299, sperling, weighting
-from .errors import InputError
+from .errors import InputError, speed_in_kmh
 from .model import _ResultMixin
 from .spectra import DEFAULT_BAND, Band, rms
 from .track import TrackSpectrum, paper_track
@@ -134,16 +134,39 @@ class ComfortMap(_ResultMixin):
 
 def comfort_map(
     vehicle: Vehicle,
-    speeds_kmh: ArrayLike,
-    x: ArrayLike,
     *,
+    x: ArrayLike,
+    speed: ArrayLike | None = None,
+    speed_kmh: ArrayLike | None = None,
     band: Band = DEFAULT_BAND,
     track: TrackSpectrum | None = None,
 ) -> ComfortMap:
-    """EN 12299 ``N`` (simplified) and Sperling ``Wz`` at every speed and position."""
+    """EN 12299 ``N`` (simplified) and Sperling ``Wz`` at every speed and position.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle (one design).
+    x : array_like
+        Car body positions [m] from the centre, positive towards the leading end.
+    speed : array_like, optional
+        Speeds [m/s]; or give ``speed_kmh`` [km/h] instead
+        (:func:`railride.errors.resolve_speed`).
+    speed_kmh : array_like, optional
+        The speeds in km/h.
+    band : Band
+        Integration band.
+    track : TrackSpectrum, optional
+        Track spectrum; default the paper's.
+
+    Returns
+    -------
+    ComfortMap
+        ``N = 6 a_wb`` [-] and Sperling's ``Wz`` [-] over (speed, position).
+    """
     track = paper_track() if track is None else track
     wb, sp = weighting("Wb"), weighting("sperling-vertical")
-    speeds = np.atleast_1d(np.asarray(speeds_kmh, dtype=float))
+    speeds = np.atleast_1d(np.asarray(speed_in_kmh(speed, speed_kmh), dtype=float))
     n_rows, w_rows = [], []
     for kmh in speeds:
         a_wb = rms(vehicle, kmh / 3.6, x, band=band, track=track, weighting=wb, rtol=1e-6)
@@ -256,8 +279,9 @@ class FlexibleStudy(_ResultMixin):
 def flexible_study(
     vehicle: Vehicle,
     bending_frequencies_hz: ArrayLike,
-    speeds_kmh: ArrayLike,
     *,
+    speed: ArrayLike | None = None,
+    speed_kmh: ArrayLike | None = None,
     band: Band = DEFAULT_BAND,
     length: float = 24.5,
     bending_damping_ratio: float = 0.02,
@@ -279,8 +303,11 @@ def flexible_study(
         The rigid design; its damping ratios are kept.
     bending_frequencies_hz : array_like
         First bending frequencies of the flexible car body [Hz].
-    speeds_kmh : array_like
-        Speeds [km/h].
+    speed : float or array_like, optional
+        Speed(s) [m/s]; or give ``speed_kmh`` [km/h] instead
+        (:func:`railride.errors.resolve_speed`).
+    speed_kmh : float or array_like, optional
+        The speed(s) in km/h.
     band : Band
         Integration band (default 0.4-80 Hz).
     length : float
@@ -301,7 +328,7 @@ def flexible_study(
     from .design import _population_optima
 
     track = paper_track() if track is None else track
-    speeds = np.atleast_1d(np.asarray(speeds_kmh, dtype=float))
+    speeds = np.atleast_1d(np.asarray(speed_in_kmh(speed, speed_kmh), dtype=float))
     freqs = np.atleast_1d(np.asarray(bending_frequencies_hz, dtype=float))
     designs = [vehicle] + [
         dataclasses.replace(vehicle, carbody_length=length,

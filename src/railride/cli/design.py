@@ -107,7 +107,8 @@ def robust(vehicle: Path | None, speeds: str, x: float, objective: str, weights:
     trs = _tracks(tracks, track_a, track_b)
     try:
         with _status("robust damping over the speeds"):
-            r = robust_damping(v, sp, x=x, band=band, tracks=trs, objective=objective, weights=w,
+            r = robust_damping(v, speed_kmh=sp, x=x, band=band, tracks=trs, objective=objective,
+                               weights=w,
                                criterion=criterion, bogie_pitch_cap=bogie_pitch_cap,
                                bounds_primary=bounds_primary, bounds_secondary=bounds_secondary)
     except InputError as err:  # the API's names; _Group maps the rest to their options
@@ -193,7 +194,8 @@ def pareto(vehicle: Path | None, speed_kmh: float, x: float, zp: str, zs: str,
     objectives = np.column_stack([a[idx], b[idx]])
     if method == "nsga2":
         with _status("NSGA-II"):
-            designs, objectives = pareto_nsga2(v, speed_kmh, x=x, band=band, criterion=criterion,
+            designs, objectives = pareto_nsga2(v, speed_kmh=speed_kmh, x=x, band=band,
+                                               criterion=criterion,
                                                bounds_primary=(zpa[0], zpa[-1]),
                                                bounds_secondary=(zsa[0], zsa[-1]))
         order = np.argsort(objectives[:, 0])
@@ -256,7 +258,8 @@ def sensitivity(vehicle: Path | None, speed_kmh: float, target: str, spread: flo
     band = _band(f_min, f_max, lambda_min, lambda_max)
     try:
         with _status("Sobol sensitivity: the optimum of every sample"):
-            r = optimum_sensitivity(v, speed_kmh, target, band=band, spread=spread, n=samples,
+            r = optimum_sensitivity(v, speed_kmh=speed_kmh, target=target, band=band, spread=spread,
+                                    n=samples,
                                     seed=seed)
     except InputError as err:
         raise InputError([("--samples" if f == "n" else "--" + f, m)

@@ -61,7 +61,7 @@ def comfort_map_command(vehicle: Path | None, speeds: str, xs: str | None,
     band = _band(f_min, f_max, lambda_min, lambda_max)
     track = _track(track_a, track_b, track_name, track_file, track_params)
     with _status("the comfort map"):
-        m = comfort_map(v, sp, x, band=band, track=track)
+        m = comfort_map(v, speed_kmh=sp, x=x, band=band, track=track)
     _make_out(out)
     files = [m.to_csv(out / "comfort_map.csv"), m.save(out / "comfort_map.png")]
     data = {
@@ -122,7 +122,7 @@ def flexible_command(vehicle: Path | None, bending_hz: str, speeds: str, length_
     track = _track(track_a, track_b, track_name, track_file, track_params)
     try:
         with _status("optimal damping for each bending frequency and speed"):
-            s = flexible_study(v, freqs, sp, band=band, length=length_m,
+            s = flexible_study(v, freqs, speed_kmh=sp, band=band, length=length_m,
                                bending_damping_ratio=bending_damping, track=track)
     except InputError as err:
         names = {"length_m": "--length-m", "damping_ratio": "--bending-damping",
