@@ -12,8 +12,21 @@ track as a stochastic input, skyhook control and LQG design (``docs/control.md``
   skyhook_ns_per_m``, ``groundhook_ns_per_m``).
 * :func:`clipped_skyhook`: the semi-active clipped skyhook damper in the time domain, and
   :func:`dt_convergence`, its check in the time step.
+* :func:`lqg_design`: an LQG (H2) controller of full-active secondary actuators, designed
+  on the rational track model and evaluated with the exact model (:func:`evaluate` for a
+  passive vehicle, :func:`closed_loop_simulation` in the time domain).
 """
 
+from .lqg import (
+    ActiveResponse,
+    ClosedLoopSimulation,
+    LqgDesign,
+    closed_loop_simulation,
+    evaluate,
+    lqg_design,
+    weighting_statespace,
+    without_secondary_damper,
+)
 from .semiactive import DtConvergence, SemiActiveResult, clipped_skyhook, dt_convergence
 from .statespace import OUTPUT_KINDS, RateFreeForm, StateSpace, statespace
 from .track import (
@@ -28,7 +41,10 @@ from .track import (
 
 __all__ = [
     "OUTPUT_KINDS",
+    "ActiveResponse",
+    "ClosedLoopSimulation",
     "DtConvergence",
+    "LqgDesign",
     "PadeError",
     "RateFreeForm",
     "SemiActiveResult",
@@ -36,10 +52,15 @@ __all__ = [
     "StateSpace",
     "TrackModel",
     "clipped_skyhook",
+    "closed_loop_simulation",
     "dt_convergence",
+    "evaluate",
     "fit_shaping_filter",
+    "lqg_design",
     "pade",
     "pade_error",
     "statespace",
     "track_model",
+    "weighting_statespace",
+    "without_secondary_damper",
 ]

@@ -244,7 +244,7 @@ def _plant(vehicle: Vehicle, xs: NDArray[np.float64], c_min: float) -> _Plant:
                   d_g=rf.d_f, n_x=xs.size, axle_positions=ss.axle_positions)
 
 
-def _profile(vehicle: Vehicle, speed: float, length: float, seed: int, band: Band,
+def _profile(speed: float, length: float, seed: int, band: Band,
              track: TrackSpectrum) -> TrackProfile:
     """The profile :func:`railride.simulate.simulate` generates for the same arguments."""
     from ..simulate import sampling_spacing
@@ -334,10 +334,14 @@ def clipped_skyhook(
             1 <= refine <= 16):
         raise InputError([("refine", f"must be an integer from 1 to 16, got {refine!r}")])
     c_sky, c_min, c_max, lag = _check_gains(c_sky, c_min, c_max, lag)
+    series = [vehicle.side(i)["secondary_series_stiffness"] for i in (1, 2)]
+    if c_min == 0 and any(s is not None for s in series):
+        raise InputError([("c_min", "must be > 0 for a damper with a series stiffness (its "
+                                    "node needs a damping), got 0.0 N s/m")])
     xs = check_positions([0.0, vehicle.a2, -vehicle.a2] if x is None else x, vehicle)
     track = paper_track() if track is None else track
     plant = _plant(vehicle, xs, c_min)
-    base = _profile(vehicle, speed, length, int(seed), band, track)
+    base = _profile(speed, length, int(seed), band, track)
     profile = _refined(base, int(refine))
     n = profile.n
     ns = plant.a.shape[0]

@@ -1,0 +1,722 @@
+"""LQG (H2) design of a full-active secondary suspension, evaluated with the exact model.
+
+**Plant.** An actuator in each secondary suspension, in parallel with the secondary spring,
+in place of the secondary damper (``keep_damper=False``, the default) or beside it; its
+force ``f_i`` [N], tension positive, is the control input (:func:`statespace` with
+``actuators=True``).
+
+**Design model.** The vehicle in the states of :meth:`StateSpace.rate_free`, driven by the
+track model of :func:`railride.control.track.track_model` (a shaping filter fitted to the
+track PSD over the band, Padé approximants of the axle delays), with a state-space form of
+the Wb weighting (ISO 8041 parameters, :mod:`railride.comfort.iso8041`) on the car body
+acceleration at the centre and above both bogies. The cost is the stationary mean of::
+
+    J = q_a sum_k (a_wb,k / a_0)^2 + q_s sum_i (s_i / s_0)^2 + q_f sum_i (f_i / f_0)^2
+
+with ``a_wb,k`` the Wb-weighted accelerations, ``s_i`` the secondary strokes and ``f_i``
+the actuator forces, each scaled by the RMS of the same quantity on a passive reference
+vehicle (``a_0`` the largest of its three Wb-weighted RMS values, ``s_0`` its largest
+stroke RMS, ``f_0`` its largest secondary damper force RMS), so that the weights ``q`` are
+dimensionless. The measurements are the car body accelerations above both bogies and the
+two strokes, each with white noise whose RMS over 100 Hz is ``measurement_noise`` times
+the reference's RMS. The LQR gain and the Kalman filter come from the two continuous
+algebraic Riccati equations (``scipy.linalg.solve_continuous_are``); the controller is
+the observer-based compensator of the separation principle ([1]_, chapter 9).
+
+**Evaluation.** The closed loop is evaluated with the exact vehicle model: the vehicle's
+exact transfer functions with the exact axle delays (:meth:`StateSpace.track_response`)
+and the track's exact PSD over the band, the controller a transfer matrix ``K(i omega)``;
+``f = (I - K G_mf)^-1 K h_m`` at each frequency. Stability is checked on the exact closed
+loop's poles. The design model's own RMS (a Lyapunov equation) is reported beside it.
+
+References
+----------
+.. [1] K. Zhou, J. C. Doyle and K. Glover, *Robust and Optimal Control*, Prentice Hall,
+   1996, chapters 13-14 (H2 optimal control, its Riccati solutions).
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "ActiveResponse",
+    "ClosedLoopSimulation",
+    "LqgDesign",
+    "closed_loop_simulation",
+    "evaluate",
+    "lqg_design",
+    "weighting_statespace",
+    "without_secondary_damper",
+]
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..errors import InputError, check_speed, resolve_speed
+from ..model import _ResultMixin, build_model
+from ..spectra import DEFAULT_BAND, Band
+from ..track import TrackSpectrum, paper_track
+from ..vehicle import Vehicle
+from ._quadrature import track_mean_square
+from .statespace import StateSpace, _statespace
+from .track import ShapingFilter, _series, track_model
+
+_System = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
+                NDArray[np.float64]]
+
+#: Decades by which the stroke weight is raised, at most, to meet a stroke limit.
+_MAX_DECADES = 8
+#: Bandwidth over which the measurement noise has its stated RMS [Hz].
+NOISE_BANDWIDTH_HZ = 100.0
+
+
+def _biquad(num: list[float], f: float, q: float) -> _System:
+    """``num(s) / (1 + s / (q w) + s^2 / w^2)``, ``num`` ascending in ``s`` (at most
+    quadratic), in scaled states: ``x1' = -(w/q) x1 - w x2 + w u``, ``x2' = w x1``."""
+    w = 2 * math.pi * f
+    b2, b1, b0 = [*num, 0.0, 0.0][:3]  # num = b2 + b1 s + b0 s^2
+    # H = w^2 num / (s^2 + (w/q) s + w^2) = D + (c1 w s + c2 w^2) / den
+    d = b0 * w**2  # the s^2 coefficient of w^2 num (the denominator's is 1)
+    n1, n2 = b1 * w**2, b2 * w**2
+    a = np.array([[-w / q, -w], [w, 0.0]])
+    b = np.array([[w], [0.0]])
+    c = np.array([[(n1 - d * w / q) / w, (n2 - d * w**2) / w**2]])
+    return a, b, c, np.array([[d]])
+
+
+def weighting_statespace(name: str = "Wb") -> _System:
+    """``(A, B, C, D)`` of an ISO 8041 frequency weighting (acceleration in, weighted out).
+
+    A cascade of the second-order sections of :func:`railride.comfort.iso8041.
+    weighting_response` (band-limiting high- and low-pass, acceleration-velocity
+    transition, upward step).
+
+    Parameters
+    ----------
+    name : {"Wb", "Wb-en12299", "Wc", "Wd", "Wk"}
+        The weighting.
+
+    Returns
+    -------
+    tuple of ndarray
+        The state-space matrices [-]; ``D = 0`` (strictly proper).
+    """
+    from ..comfort.iso8041 import parameters
+
+    p = parameters(name)
+
+    def quad(f: float, q: float) -> list[float]:
+        """``1 + s / (q w) + s^2 / w^2``, ascending."""
+        w = 2 * math.pi * f
+        return [1.0, 1.0 / (q * w), 1.0 / w**2]
+
+    w1 = 2 * math.pi * p.f1
+    sections = [_biquad([0.0, 0.0, 1.0 / w1**2], p.f1, p.q1), _biquad([1.0], p.f2, p.q2)]
+    num3 = [1.0] if math.isinf(p.f3) else [1.0, 1.0 / (2 * math.pi * p.f3)]
+    sections.append(_biquad(num3, p.f4, p.q4))
+    if not (math.isinf(p.f5) and math.isinf(p.f6)):
+        g = (p.f5 / p.f6) ** 2
+        sections.append(_biquad([g * c for c in quad(p.f5, p.q5)], p.f6, p.q6))
+    sys: _System = (np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[p.k]]))
+    for sec in sections:
+        sys = _series(sys, sec)
+    return sys
+
+
+@dataclass(frozen=True, repr=False)
+class ActiveResponse(_ResultMixin):
+    """RMS values of a vehicle (passive, or with a controller) from the exact model.
+
+    Attributes
+    ----------
+    speed : float
+        [m/s].
+    x : ndarray, shape (n_x,)
+        Car body positions [m].
+    rms, awb_rms, comfort_index_n : ndarray, shape (n_x,)
+        Car body RMS acceleration [m/s^2], its Wb-weighted RMS [m/s^2] and EN 12299 ``N =
+        6 a_wb`` [-].
+    bogie_pitch_rms : ndarray, shape (2,)
+        Pitch acceleration of each bogie above its axle [m/s^2].
+    stroke_rms : ndarray, shape (2,)
+        Secondary suspension stroke of each bogie [m].
+    force_rms : ndarray, shape (2,)
+        Force of each secondary damper, skyhook element or actuator, both sides [N].
+    limits_hz : tuple of float
+        The band [Hz].
+    """
+
+    speed: float
+    x: NDArray[np.float64]
+    rms: NDArray[np.float64]
+    awb_rms: NDArray[np.float64]
+    comfort_index_n: NDArray[np.float64]
+    bogie_pitch_rms: NDArray[np.float64]
+    stroke_rms: NDArray[np.float64]
+    force_rms: NDArray[np.float64]
+    limits_hz: tuple[float, float]
+
+    _summary_fields = ("speed", "x", "comfort_index_n", "stroke_rms", "force_rms")
+
+
+@dataclass(frozen=True, repr=False)
+class LqgDesign(_ResultMixin):
+    """An LQG controller of the secondary actuators and its closed loop.
+
+    Attributes
+    ----------
+    a, b, c : ndarray
+        The controller ``x_k' = A x_k + B y``, ``f = C x_k``: measurements ``y`` [m/s^2,
+        m] in, actuator forces [N] out.
+    measurements : tuple of str
+        The measured outputs, in order.
+    weights : dict
+        ``comfort``, ``stroke`` and ``force`` (``q_a``, ``q_s``, ``q_f``) [-].
+    references : dict
+        ``a_0`` [m/s^2], ``s_0`` [m], ``f_0`` [N] of the passive reference.
+    speed : float
+        [m/s].
+    pade_order : int
+        Padé order of the axle delays of the design model.
+    shaping : ShapingFilter
+        The shaping filter of the design model and its fit errors.
+    design_states : int
+        States of the design model (the controller's order).
+    max_real_pole : float
+        Largest real part of the exact closed loop's poles [1/s] (< 0: stable).
+    response : ActiveResponse
+        The closed loop's RMS values from the exact model.
+    design_model_awb_rms : ndarray, shape (3,)
+        The Wb-weighted RMS the design model predicts at the centre and above both bogies
+        [m/s^2].
+    stroke_limited : bool
+        The stroke weight was raised to meet a stroke limit.
+    keep_damper : bool
+        The passive secondary damper was kept beside the actuator.
+    """
+
+    a: NDArray[np.float64]
+    b: NDArray[np.float64]
+    c: NDArray[np.float64]
+    measurements: tuple[str, ...]
+    weights: dict[str, float]
+    references: dict[str, float]
+    speed: float
+    pade_order: int
+    shaping: ShapingFilter
+    design_states: int
+    max_real_pole: float
+    response: ActiveResponse
+    design_model_awb_rms: NDArray[np.float64]
+    stroke_limited: bool
+    keep_damper: bool
+    _plant: Any = dataclasses.field(default=None, repr=False, compare=False)
+
+    _summary_fields = ("speed", "weights", "design_states", "max_real_pole",
+                       "stroke_limited")
+
+    def controller_response(self, frequency: ArrayLike) -> NDArray[np.complex128]:
+        """``K(i omega) = C (i omega I - A)^-1 B``.
+
+        Parameters
+        ----------
+        frequency : array_like, shape (n_f,)
+            [Hz].
+
+        Returns
+        -------
+        ndarray, complex, shape (n_f, 2, n_y)
+            Actuator force per unit of each measurement [N per m/s^2, N/m].
+        """
+        f = np.atleast_1d(np.asarray(frequency, dtype=float))
+        return _controller_response(self.a, self.b, self.c, 2 * np.pi * f)
+
+
+def _controller_response(a: NDArray[np.float64], b: NDArray[np.float64],
+                         c: NDArray[np.float64], omega: NDArray[np.float64]
+                         ) -> NDArray[np.complex128]:
+    lam, vec = np.linalg.eig(a)
+    if np.linalg.cond(vec) < 1e8:
+        left = c @ vec  # (2, n)
+        right = np.linalg.solve(vec, b)  # (n, n_y)
+        inv = 1.0 / (1j * omega[:, None] - lam[None, :])  # (F, n)
+        return np.asarray(np.einsum("in,fn,nj->fij", left, inv, right), dtype=complex)
+    z = 1j * omega[:, None, None] * np.eye(a.shape[0]) - a
+    return np.asarray(c @ np.linalg.solve(z, np.broadcast_to(b.astype(complex),
+                                                              (omega.size, *b.shape))))
+
+
+@dataclass(frozen=True)
+class _ActivePlant:
+    """The vehicle with actuators and the output indices the design uses."""
+
+    ss: StateSpace
+    x: NDArray[np.float64]
+    acc: list[int]  # car body at x
+    pitch: list[int]
+    stroke: list[int]
+    force: list[int]  # secondary damper forces (or [] without damper)
+    meas: list[int]  # car body above the bogies, strokes
+
+
+def without_secondary_damper(vehicle: Vehicle) -> Vehicle:
+    """``vehicle`` with its secondary dampers (and their series stiffness) taken out.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+
+    Returns
+    -------
+    Vehicle
+        The same vehicle with ``secondary_damping = 0`` on both bogies and no secondary
+        series stiffness (the branch of the damper removed whole).
+    """
+    rear = vehicle.rear
+    if rear is not None:
+        rear = dataclasses.replace(rear, secondary_damping=0.0,
+                                   secondary_series_stiffness=None)
+    return dataclasses.replace(vehicle, secondary_damping=0.0,
+                               secondary_series_stiffness=None, rear=rear)
+
+
+def _active_plant(vehicle: Vehicle, keep_damper: bool) -> _ActivePlant:
+    v = without_secondary_damper(vehicle) if not keep_damper else vehicle
+    model = build_model(v)
+    x = np.array([0.0, v.a2, -v.a2])
+    forces = []
+    for i, bogie in enumerate(("bogie1", "bogie2")):
+        xb = model.body_positions[bogie]
+        forces.append((f"f{i + 1}", model.point_row(bogie, xb)
+                       - model.point_row("carbody", xb)))
+    ss = _statespace(v, model, ["acceleration", "bogie_pitch", "deflection", "damper_force"],
+                     x, forces)
+    stroke = [ss.output_index(f"secondary_{b}_extension") for b in ("bogie1", "bogie2")]
+    force = [ss.output_index(f"secondary_{b}_damper_force") for b in ("bogie1", "bogie2")]
+    return _ActivePlant(ss=ss, x=x, acc=[0, 1, 2], pitch=[3, 4], stroke=stroke,
+                        force=force, meas=[1, 2, *stroke])
+
+
+def _closed_loop_transfer(plant: _ActivePlant, ctrl: tuple[Any, ...] | None,
+                          speed: float, f: NDArray[np.float64], wb: str
+                          ) -> NDArray[np.complex128]:
+    """Per unit track amplitude, ``(n_f, 3 + 3 + 2 + 2 + 2)``: car body acceleration, its
+    Wb-weighted value, bogie pitch, stroke and force (actuator, or damper and skyhook)."""
+    from ..comfort.iso8041 import weighting_response
+    from ..response import axle_inputs
+
+    ss = plant.ss
+    omega = 2 * np.pi * f
+    g = ss.frequency_response(f)
+    na = ss.n_axle
+    e = axle_inputs(omega, speed, ss.axle_positions)
+    h = (np.einsum("foa,fa->fo", g[:, :, :na], e)
+         + np.einsum("foa,fa->fo", g[:, :, na : 2 * na], 1j * omega[:, None] * e))
+    if ctrl is not None:
+        ak, bk, ck = ctrl
+        k = _controller_response(ak, bk, ck, omega)  # (F, 2, n_m)
+        gmf = g[:, plant.meas, 2 * na :]  # (F, n_m, 2)
+        lhs = np.eye(2)[None] - k @ gmf
+        force = np.linalg.solve(lhs, (k @ h[:, plant.meas, None]))[..., 0]  # (F, 2)
+        h = h + np.einsum("fok,fk->fo", g[:, :, 2 * na :], force)
+    else:
+        force = np.zeros((f.size, 2), dtype=complex)
+    w = np.zeros(f.size, dtype=complex)
+    pos = f > 0
+    w[pos] = weighting_response(wb, f[pos])
+    acc = h[:, plant.acc]
+    secondary_force = force + h[:, plant.force]
+    sky = [i for i, n in enumerate(ss.outputs) if n.endswith("_skyhook_force")]
+    if sky:
+        secondary_force = secondary_force + h[:, sky]
+    return np.column_stack([acc, acc * w[:, None], h[:, plant.pitch], h[:, plant.stroke],
+                            secondary_force])
+
+
+def _response(plant: _ActivePlant, ctrl: tuple[Any, ...] | None, speed: float,
+              track: TrackSpectrum, band: Band, wb: str, rtol: float = 1e-6
+              ) -> ActiveResponse:
+    limits = band.limits(speed, track)
+    ms, _ = track_mean_square(lambda f: _closed_loop_transfer(plant, ctrl, speed, f, wb),
+                              speed, limits, track, plant.ss.axle_positions, rtol=rtol)
+    r = np.sqrt(np.clip(ms, 0.0, None))
+    return ActiveResponse(speed=speed, x=plant.x.copy(), rms=r[:3], awb_rms=r[3:6],
+                          comfort_index_n=6.0 * r[3:6], bogie_pitch_rms=r[6:8],
+                          stroke_rms=r[8:10], force_rms=r[10:12], limits_hz=limits)
+
+
+def evaluate(vehicle: Vehicle, speed: float | None = None, *, speed_kmh: float | None = None,
+             track: TrackSpectrum | None = None, band: Band = DEFAULT_BAND,
+             wb: str = "Wb") -> ActiveResponse:
+    """RMS values of a passive vehicle (skyhook elements included) from the exact model.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle.
+    speed : float
+        Speed [m/s].
+    speed_kmh : float, optional
+        The speed in km/h instead.
+    track : TrackSpectrum, optional
+        Default: the paper's.
+    band : Band
+        The band (default 0.4-80 Hz).
+    wb : {"Wb", "Wb-en12299"}
+        Parameter set of Wb.
+
+    Returns
+    -------
+    ActiveResponse
+        Comfort at the centre and above both bogies, bogie pitch, stroke and secondary
+        force (damper and skyhook element) RMS values.
+    """
+    speed = check_speed(resolve_speed(speed, speed_kmh))
+    track = paper_track() if track is None else track
+    return _response(_active_plant(vehicle, keep_damper=True), None, speed, track, band, wb)
+
+
+def _check_weight(name: str, value: float, allow_zero: bool = True) -> float:
+    ok = isinstance(value, (int, float, np.floating)) and not isinstance(value, bool)
+    if not ok or not math.isfinite(float(value)) or float(value) < 0 or (
+            not allow_zero and float(value) == 0):
+        bound = ">= 0" if allow_zero else "> 0"
+        raise InputError([(name, f"must be a finite number {bound}, got {value!r}")])
+    return float(value)
+
+
+@dataclass(frozen=True)
+class _DesignModel:
+    """``x' = A x + B f + G w``, ``y = C x + D f + v``, the cost ``E[x'Q x + f'R f]`` and
+    the measurement noise intensity ``V`` (white ``w`` of unit intensity)."""
+
+    a: NDArray[np.float64]
+    b: NDArray[np.float64]
+    g: NDArray[np.float64]
+    c: NDArray[np.float64]
+    d: NDArray[np.float64]
+    q: NDArray[np.float64]
+    r: NDArray[np.float64]
+    v: NDArray[np.float64]
+    c_wb: NDArray[np.float64]  # the Wb-weighted accelerations on x
+
+
+def _design_model(plant: _ActivePlant, tm: Any, wsys: _System,
+                  q: tuple[float, float, float], refs: tuple[float, float, float],
+                  noise: float) -> _DesignModel:
+    """The design model: the vehicle (rate-free states), the track model, Wb filters."""
+    rf = plant.ss.rate_free()
+    nz = rf.a.shape[0]
+    nt = tm.a.shape[0]
+    aw, bw, cw, _ = wsys
+    nw = aw.shape[0]
+    acc, meas, stroke = plant.acc, plant.meas, plant.stroke
+    if np.any(rf.d_du[acc + meas] != 0):  # pragma: no cover - car body and strokes
+        raise InputError([("vehicle", "a measured output depends on the axle rates")])
+    n = nz + nt + len(acc) * nw
+    a = np.zeros((n, n))
+    a[:nz, :nz] = rf.a
+    a[:nz, nz : nz + nt] = rf.b_u @ tm.c
+    a[nz : nz + nt, nz : nz + nt] = tm.a
+    bf = np.zeros((n, 2))
+    bf[:nz] = rf.b_f
+    g = np.zeros((n, 1))
+    g[nz : nz + nt] = tm.b
+    c_out = np.hstack([rf.c, rf.d_u @ tm.c])  # every plant output on (z, x_t)
+    qa, qs, qf = q
+    a0, s0, f0 = refs
+    qmat = np.zeros((n, n))
+    cwb = np.zeros((len(acc), n))
+    for k, i in enumerate(acc):
+        sl = slice(nz + nt + k * nw, nz + nt + (k + 1) * nw)
+        a[sl, : nz + nt] = bw @ c_out[i : i + 1]
+        a[sl, sl] = aw
+        bf[sl] = bw @ rf.d_f[i : i + 1]
+        cwb[k, sl] = cw[0]
+    qmat += qa / a0**2 * cwb.T @ cwb
+    cs = np.hstack([c_out[stroke], np.zeros((2, n - nz - nt))])
+    qmat += qs / s0**2 * cs.T @ cs
+    qmat = 0.5 * (qmat + qmat.T)  # symmetric to the last bit
+    rmat = qf / f0**2 * np.eye(2)
+    cm = np.hstack([c_out[meas], np.zeros((len(meas), n - nz - nt))])
+    dm = rf.d_f[meas]
+    scale = np.array([a0, a0, s0, s0])
+    vmat = np.diag((noise * scale) ** 2 / (2 * NOISE_BANDWIDTH_HZ))
+    return _DesignModel(a=a, b=bf, g=g, c=cm, d=dm, q=qmat, r=rmat, v=vmat, c_wb=cwb)
+
+
+def _design(plant: _ActivePlant, tm: Any, wsys: _System, q: tuple[float, float, float],
+            refs: tuple[float, float, float], noise: float) -> tuple[Any, ...]:
+    """Controller ``(A_k, B_k, C_k)`` and the design model's Wb RMS, or InputError."""
+    import scipy.linalg
+
+    dmod = _design_model(plant, tm, wsys, q, refs, noise)
+    a, bf, g, cm, dm = dmod.a, dmod.b, dmod.g, dmod.c, dmod.d
+    qmat, rmat, vmat, cwb = dmod.q, dmod.r, dmod.v, dmod.c_wb
+    n = a.shape[0]
+    acc = plant.acc
+    try:
+        p = scipy.linalg.solve_continuous_are(a, bf, qmat, rmat)
+        s = scipy.linalg.solve_continuous_are(a.T, cm.T, g @ g.T, vmat)
+    except (np.linalg.LinAlgError, ValueError) as err:
+        raise InputError([("weights", f"the Riccati equations have no stabilising solution "
+                                      f"for these weights ({err}); raise the force weight")]
+                         ) from None
+    kgain = np.linalg.solve(rmat, bf.T @ p)  # f = -K x
+    lgain = s @ cm.T @ np.linalg.inv(vmat)
+    ak = a - bf @ kgain - lgain @ cm + lgain @ dm @ kgain
+    # the design model's own closed loop (state and estimate), driven by the track alone
+    acl = np.block([[a, -bf @ kgain], [lgain @ cm, ak - lgain @ dm @ kgain]])
+    gcl = np.vstack([g, np.zeros((n, 1))])
+    if np.max(np.linalg.eigvals(acl).real) >= 0:
+        raise InputError([("weights", "the design model's closed loop is unstable")])
+    cov = scipy.linalg.solve_continuous_lyapunov(acl, -gcl @ gcl.T)
+    cz = np.hstack([cwb, np.zeros((len(acc), n))])
+    design_awb = np.sqrt(np.clip(np.diag(cz @ cov @ cz.T), 0.0, None))
+    return (ak, lgain, -kgain), design_awb, n
+
+
+def _exact_poles(plant: _ActivePlant, ctrl: tuple[Any, ...]) -> float:
+    """Largest real part of the poles of the exact vehicle with the controller."""
+    ak, bk, ck = ctrl
+    rf = plant.ss.rate_free()
+    cm, dmf = rf.c[plant.meas], rf.d_f[plant.meas]
+    acl = np.block([[rf.a, rf.b_f @ ck], [bk @ cm, ak + bk @ dmf @ ck]])
+    return float(np.max(np.linalg.eigvals(acl).real))
+
+
+def lqg_design(
+    vehicle: Vehicle,
+    speed: float | None = None,
+    *,
+    speed_kmh: float | None = None,
+    track: TrackSpectrum | None = None,
+    band: Band = DEFAULT_BAND,
+    comfort_weight: float = 1.0,
+    stroke_weight: float = 0.01,
+    force_weight: float = 0.1,
+    stroke_limit: float | None = None,
+    reference: Vehicle | None = None,
+    keep_damper: bool = False,
+    pade_order: int = 8,
+    filter_order: int = 4,
+    measurement_noise: float = 0.01,
+    wb: str = "Wb",
+) -> LqgDesign:
+    """Design an LQG controller of the secondary actuators and evaluate it exactly.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle; its secondary dampers are replaced by the actuators unless
+        ``keep_damper``.
+    speed : float
+        Design speed [m/s].
+    speed_kmh : float, optional
+        The speed in km/h instead.
+    track : TrackSpectrum, optional
+        Default: the paper's.
+    band : Band
+        The band of the shaping filter's fit and of the evaluation (default 0.4-80 Hz).
+    comfort_weight, stroke_weight, force_weight : float
+        ``q_a``, ``q_s``, ``q_f`` of the cost (module docstring), >= 0 (the force weight
+        > 0).
+    stroke_limit : float, optional
+        Largest stroke RMS [m] accepted: the stroke weight is raised (bisection on its
+        logarithm) until the exact model's stroke RMS of both bogies is within it.
+    reference : Vehicle, optional
+        The passive vehicle whose RMS values scale the cost; default ``vehicle``.
+    keep_damper : bool
+        Keep the passive secondary damper beside the actuator.
+    pade_order, filter_order : int
+        Of the design model's track (:func:`railride.control.track.track_model`).
+    measurement_noise : float
+        RMS of each measurement's noise over 100 Hz, relative to the reference's RMS of
+        the same quantity [-], > 0.
+    wb : {"Wb", "Wb-en12299"}
+        Parameter set of Wb in the cost and the evaluation.
+
+    Returns
+    -------
+    LqgDesign
+        The controller, its exact closed-loop RMS values and the design model's.
+
+    Raises
+    ------
+    InputError
+        For bad weights or orders, a Riccati equation without a stabilising solution, a
+        closed loop unstable on the exact model, or a stroke limit not met with any
+        stroke weight up to 1e8 times the one given (or 1e-6).
+    """
+    speed = check_speed(resolve_speed(speed, speed_kmh))
+    track = paper_track() if track is None else track
+    qa = _check_weight("comfort_weight", comfort_weight)
+    qs = _check_weight("stroke_weight", stroke_weight)
+    qf = _check_weight("force_weight", force_weight, allow_zero=False)
+    noise = _check_weight("measurement_noise", measurement_noise, allow_zero=False)
+    if stroke_limit is not None:
+        stroke_limit = _check_weight("stroke_limit", stroke_limit, allow_zero=False)
+    ref = evaluate(vehicle if reference is None else reference, speed, track=track,
+                   band=band, wb=wb)
+    refs = (float(ref.awb_rms.max()), float(ref.stroke_rms.max()),
+            float(max(ref.force_rms.max(), 1e-300)))
+    if refs[2] <= 1e-300:
+        raise InputError([("reference", "needs a secondary damper (its force scales the "
+                                        "cost)")])
+    plant = _active_plant(vehicle, keep_damper)
+    tm = track_model(plant.ss.axle_positions, speed, track=track, pade_order=pade_order,
+                     filter_order=filter_order, band=band)
+    wsys = weighting_statespace(wb)
+
+    def attempt(q_s: float, rtol: float = 1e-6) -> tuple[Any, ...]:
+        ctrl, design_awb, n = _design(plant, tm, wsys, (qa, q_s, qf), refs, noise)
+        pole = _exact_poles(plant, ctrl)
+        if pole >= 0:
+            raise InputError([("weights", f"the design is unstable on the exact model (a "
+                                          f"closed-loop pole at Re = {pole:.3g} 1/s); raise "
+                                          "the Padé order or the force weight")])
+        return ctrl, design_awb, n, pole, _response(plant, ctrl, speed, track, band, wb,
+                                                    rtol)
+
+    result = attempt(qs)
+    limited = False
+    if stroke_limit is not None and result[4].stroke_rms.max() > stroke_limit:
+        # the stroke falls as its weight rises: a decade at a time, then bisection of the
+        # logarithm of the weight to 5 % (RMS values to 1e-4 while searching)
+        limited = True
+        lo = math.log(max(qs, 1e-6))
+        hi = lo
+        for _ in range(_MAX_DECADES):
+            hi += math.log(10.0)
+            trial = attempt(math.exp(hi), 1e-4)
+            if trial[4].stroke_rms.max() <= stroke_limit:
+                break
+            lo = hi
+        else:
+            raise InputError([("stroke_limit", f"not met with any stroke weight up to "
+                                               f"{math.exp(hi):.3g}: the least stroke RMS is "
+                                               f"{trial[4].stroke_rms.max():.4g} m, got "
+                                               f"{stroke_limit!r} m")])
+        while hi - lo > 0.05:
+            mid = 0.5 * (lo + hi)
+            if attempt(math.exp(mid), 1e-4)[4].stroke_rms.max() > stroke_limit:
+                lo = mid
+            else:
+                hi = mid
+        qs = math.exp(hi)
+        result = attempt(qs)
+    ctrl, design_awb, n, pole, response = result
+    ak, bk, ck = ctrl
+    return LqgDesign(
+        a=ak, b=bk, c=ck,
+        measurements=tuple(plant.ss.outputs[i] for i in plant.meas),
+        weights={"comfort": qa, "stroke": qs, "force": qf},
+        references={"a_0": refs[0], "s_0": refs[1], "f_0": refs[2]},
+        speed=speed, pade_order=tm.pade_order, shaping=tm.shaping, design_states=n,
+        max_real_pole=pole, response=response, design_model_awb_rms=design_awb,
+        stroke_limited=limited, keep_damper=keep_damper, _plant=plant,
+    )
+
+
+@dataclass(frozen=True, repr=False)
+class ClosedLoopSimulation(_ResultMixin):
+    """A time-domain run of an LQG closed loop against its frequency-domain RMS.
+
+    Attributes
+    ----------
+    time : ndarray, shape (n_t,)
+        [s].
+    carbody : ndarray, shape (n_t, 3)
+        Car body acceleration at the centre and above both bogies [m/s^2].
+    stroke, force : ndarray, shape (n_t, 2)
+        Secondary strokes [m] and actuator forces [N].
+    rms, stroke_rms, force_rms : ndarray
+        Their RMS values over the record.
+    frequency_domain_rms, frequency_domain_stroke_rms, frequency_domain_force_rms : ndarray
+        The same from the exact frequency-domain model over the profile's band.
+    limits_hz : tuple of float
+        The profile's band at this speed [Hz].
+    """
+
+    time: NDArray[np.float64]
+    carbody: NDArray[np.float64]
+    stroke: NDArray[np.float64]
+    force: NDArray[np.float64]
+    rms: NDArray[np.float64]
+    stroke_rms: NDArray[np.float64]
+    force_rms: NDArray[np.float64]
+    frequency_domain_rms: NDArray[np.float64]
+    frequency_domain_stroke_rms: NDArray[np.float64]
+    frequency_domain_force_rms: NDArray[np.float64]
+    limits_hz: tuple[float, float]
+
+    _summary_fields = ("rms", "frequency_domain_rms", "stroke_rms",
+                       "frequency_domain_stroke_rms")
+
+
+def closed_loop_simulation(design: LqgDesign, length: float, *, seed: int,
+                           track: TrackSpectrum | None = None,
+                           band: Band = DEFAULT_BAND) -> ClosedLoopSimulation:
+    """Run the exact vehicle with the controller of ``design`` over a generated track.
+
+    The closed loop is linear: it is integrated in its modal form, exactly for inputs
+    linear between samples and in its periodic steady state, as in
+    :func:`railride.simulate.simulate` (the same profile for the same arguments).
+
+    Parameters
+    ----------
+    design : LqgDesign
+        The controller (:func:`lqg_design`).
+    length : float
+        Track length [m].
+    seed : int
+        Seed of the track phases.
+    track : TrackSpectrum, optional
+        Default: the paper's.
+    band : Band
+        Excitation band.
+
+    Returns
+    -------
+    ClosedLoopSimulation
+        The histories and their RMS values beside the frequency-domain ones over the same
+        band.
+    """
+    from ..simulate import _modal_periodic_response
+    from .semiactive import _profile
+
+    plant: _ActivePlant = design._plant
+    track = paper_track() if track is None else track
+    speed = design.speed
+    profile = _profile(speed, length, seed, band, track)
+    rf = plant.ss.rate_free()
+    ak, bk, ck = design.a, design.b, design.c
+    cm, dmu, dmf = rf.c[plant.meas], rf.d_u[plant.meas], rf.d_f[plant.meas]
+    nz = rf.a.shape[0]
+    acl = np.block([[rf.a, rf.b_f @ ck], [bk @ cm, ak + bk @ dmf @ ck]])
+    bcl = np.vstack([rf.b_u, bk @ dmu])
+    out = plant.acc + plant.stroke
+    ccl = np.vstack([np.hstack([rf.c[out], rf.d_f[out] @ ck]),
+                     np.hstack([np.zeros((2, nz)), ck])])
+    dt = profile.spacing / speed
+    u = np.stack([profile.elevation(float(xa)) for xa in plant.ss.axle_positions])
+    du = np.stack([speed * profile.slope(float(xa)) for xa in plant.ss.axle_positions])
+    y = _modal_periodic_response(acl, bcl, ccl, u, dt, None)
+    y[: len(out)] += rf.d_u[out] @ u + rf.d_du[out] @ du
+    limits = (profile.wavenumber_band[0] * speed / (2 * np.pi),
+              profile.wavenumber_band[1] * speed / (2 * np.pi))
+    fd = _response(plant, (ak, bk, ck), speed, track, Band(f_min=limits[0], f_max=limits[1]),
+                   "Wb")
+    td = np.sqrt(np.mean(y**2, axis=1))
+    return ClosedLoopSimulation(
+        time=np.arange(profile.n, dtype=np.float64) * dt, carbody=y[:3].T.copy(),
+        stroke=y[3:5].T.copy(), force=y[5:7].T.copy(), rms=td[:3], stroke_rms=td[3:5],
+        force_rms=td[5:7],
+        frequency_domain_rms=fd.rms, frequency_domain_stroke_rms=fd.stroke_rms,
+        frequency_domain_force_rms=fd.force_rms, limits_hz=limits,
+    )
