@@ -430,9 +430,11 @@ def paper(out: Path, no_figures: bool, no_band_study: bool, as_json: bool) -> No
             rep, cmap = _reproduce(comfort=True)
         ext_files: list[Path] = []
         if figures is not None:
-            figures.submit_reproduction(rep)
+            # the costliest first (two colour maps with contours), so that the short
+            # figures fill in at the end
             ext = _make_out(out / "extension")
             comfort_png = figures.submit(_plot_comfort_map, (cmap, ext / "comfort_map.png"))
+            figures.submit_reproduction(rep)
             ext_files = [cmap.to_csv(ext / "comfort_map.csv")]
         study: dict[str, Any] = {}
         t0 = time.perf_counter()
