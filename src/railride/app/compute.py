@@ -15,10 +15,13 @@ optimum     :func:`railride.optimal_damping` of the target (``railride optimize`
 modes       :func:`railride.modes` (``railride modes``)
 =========== ================================================================================
 
-Each view is kept with the inputs it depends on and computed again only when one of them
-changes: a new speed leaves the RMS-against-speed curve and the modes alone, a new secondary
-damping ratio the optimum of the secondary damping. A view that fails carries the command
-line's message instead of its value, and the others are still computed.
+The views are computed with one BLAS thread: their matrix products are small, and a
+multi-threaded BLAS hands them to threads that, on a busy machine, wait for a processor
+(an RMS at 11 points took 24 ms instead of 1.5 ms). Each view is kept with the inputs it
+depends on and computed again only when one of them changes: a new speed leaves the
+RMS-against-speed curve and the modes alone, a new secondary damping ratio the optimum of
+the secondary damping. A view that fails carries the command line's message instead of
+its value, and the others are still computed.
 """
 
 from __future__ import annotations
@@ -266,8 +269,11 @@ class Engine:
     """
 
     def __init__(self) -> None:
+        from threadpoolctl import ThreadpoolController
+
         self._cache: dict[str, tuple[Hashable, View]] = {}
         self._ascending = False
+        self._threads = ThreadpoolController()
 
     def _view(self, name: str, key: Hashable, fn: Callable[[], Any],
               skip: View | None = None) -> View:
@@ -291,6 +297,10 @@ class Engine:
         Views
             The views; an unchanged view is the same object as in the previous update.
         """
+        with self._threads.limit(limits=1, user_api="blas"):
+            return self._update(inputs)
+
+    def _update(self, inputs: Inputs) -> Views:
         from ..comfort import weighting
         from ..comfort.en12299 import DEFAULT_WB, comfort_index_simplified
         from ..model import build_model, modes
