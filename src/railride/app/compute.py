@@ -10,8 +10,7 @@ psd         :func:`railride.acceleration_psd` at the points over the band
 body        :func:`railride.rms` along the car body, plain and Wb-weighted, and EN 12299's
             ``N = 6 a_wb`` from it (the ``comfort_index_n`` of ``railride comfort``)
 speed       :func:`railride.rms` at the points at 40-300 km/h
-optimum     :func:`railride.optimal_damping` of the target (``railride optimize``, without
-            its check of the band)
+optimum     :func:`railride.optimal_damping` of the target (``railride optimize``)
 modes       :func:`railride.modes` (``railride modes``)
 =========== ================================================================================
 
@@ -371,10 +370,9 @@ class Engine:
         speed_view = self._view("speed", (vkey, i.points, analysis), speed_curve, skip)
 
         def optimum() -> OptimumResult:
-            # the optimum and its curve of railride optimize; its check of the band (two
-            # more searches, in the notes there) is left to the command line
-            return optimal_damping(v, speed, i.target, band=band, track=track, filtering=mode,
-                                   band_sensitivity=False)
+            # as railride optimize: with the check of the band (the optima with its upper
+            # limit halved and doubled), whose verdict is among the notes
+            return optimal_damping(v, speed, i.target, band=band, track=track, filtering=mode)
 
         try:
             varies = parse_target(i.target, v).varies
