@@ -316,6 +316,7 @@ def pareto_nsga2(
     population: int = 40,
     generations: int = 30,
     seed: int = 1,
+    progress: Callable[[int, int], None] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The continuous Pareto front (car body criterion, bogie pitch RMS) by NSGA-II [2]_.
 
@@ -344,6 +345,8 @@ def pareto_nsga2(
         NSGA-II's population size and number of generations.
     seed : int
         Seed of the search.
+    progress : callable, optional
+        ``progress(generation, generations)`` after each generation.
 
     Returns
     -------
@@ -369,18 +372,29 @@ def pareto_nsga2(
                              xu=np.array([bounds_primary[1], bounds_secondary[1]]))
 
         def _evaluate(self, xs: Any, out: Any, *args: Any, **kwargs: Any) -> None:
-            f = []
-            for z in xs:
-                s = SweepSpec(vehicle=vehicle, speed_kmh=np.array([speed_kmh]),
-                              zeta_primary=np.array([z[0]]), zeta_secondary=np.array([z[1]]),
-                              x=np.array([x]), band=band, track=spectrum)
-                r = sweep_block(s, [0])
-                f.append([float(_values(r, criterion, 0)[0, 0]),
-                          float(np.sqrt(r["ms_bogie_pitch"][0, 0]))])
-            out["F"] = np.array(f)
+            # the whole population in one block: the axes are the population's own ratios
+            # and only the diagonal designs (i, i) are computed
+            n = len(xs)
+            s = SweepSpec(vehicle=vehicle, speed_kmh=np.array([speed_kmh]),
+                          zeta_primary=np.asarray(xs[:, 0], dtype=float),
+                          zeta_secondary=np.asarray(xs[:, 1], dtype=float),
+                          x=np.array([x]), band=band, track=spectrum)
+            r = sweep_block(s, [i * n + i for i in range(n)])
+            out["F"] = np.column_stack([_values(r, criterion, 0)[:, 0],
+                                        np.sqrt(r["ms_bogie_pitch"][:, 0])])
 
+    options: dict[str, Any] = {}
+    if progress is not None:
+        from pymoo.core.callback import Callback
+
+        class _Progress(Callback):
+            def notify(self, algorithm: Any) -> None:
+                assert progress is not None
+                progress(int(algorithm.n_gen), generations)
+
+        options["callback"] = _Progress()
     res = minimize(_P(), NSGA2(pop_size=population), ("n_gen", generations), seed=seed,
-                   verbose=False)
+                   verbose=False, **options)
     return np.asarray(res.X), np.asarray(res.F)
 
 

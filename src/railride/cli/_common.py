@@ -7,11 +7,12 @@ usage errors), no traceback, and no file written.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import sys
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn, TypeVar
 
@@ -60,6 +61,25 @@ def _status(message: str) -> Any:
     if not con.is_terminal or _quiet() or (ctx is not None and ctx.meta.get(_JSON)):
         return contextlib.nullcontext()
     return con.status(message)
+
+
+@contextlib.contextmanager
+def _counted(label: str) -> Iterator[Callable[[int, int], None] | None]:
+    """A counted progress bar ``label [bar] done/total elapsed`` on stderr while the block
+    runs, on a terminal only (not with ``--json`` or ``--quiet``); it yields the
+    ``progress(done, total)`` callback to hand to the API, or ``None`` elsewhere."""
+    ctx = click.get_current_context(silent=True)
+    con = _console(err=True)
+    if not con.is_terminal or _quiet() or (ctx is not None and ctx.meta.get(_JSON)):
+        yield None
+        return
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    bar = Progress(label, BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                   console=con, transient=True)
+    with bar:
+        task = bar.add_task(label, total=None)
+        yield lambda done, total: bar.update(task, completed=done, total=total)
 
 
 def _make_out(out: Path) -> Path:

@@ -10,6 +10,7 @@ import click
 from ..errors import InputError
 from ._common import (
     _band,
+    _counted,
     _emit,
     _make_out,
     _status,
@@ -193,11 +194,12 @@ def pareto(vehicle: Path | None, speed_kmh: float, x: float, zp: str, zs: str,
     designs = np.column_stack([zz_p.ravel()[idx], zz_s.ravel()[idx]])
     objectives = np.column_stack([a[idx], b[idx]])
     if method == "nsga2":
-        with _status("NSGA-II"):
+        with _counted("NSGA-II: generations") as progress:
             designs, objectives = pareto_nsga2(v, speed_kmh=speed_kmh, x=x, band=band,
                                                criterion=criterion,
                                                bounds_primary=(zpa[0], zpa[-1]),
-                                               bounds_secondary=(zsa[0], zsa[-1]))
+                                               bounds_secondary=(zsa[0], zsa[-1]),
+                                               progress=progress)
         order = np.argsort(objectives[:, 0])
         designs, objectives = designs[order], objectives[order]
     files = []

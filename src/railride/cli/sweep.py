@@ -5,19 +5,18 @@ from __future__ import annotations
 import dataclasses
 import time
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import NoReturn
 
 import click
 
 from ..errors import InputError
 from ._common import (
     _band,
-    _console,
+    _counted,
     _emit,
     _fail,
     _filtering,
     _finite_x,
-    _quiet,
     _table,
     _track,
     _vehicle,
@@ -90,24 +89,10 @@ def sweep(vehicle: Path | None, speeds: str, zp: str, zs: str, xs: tuple[float, 
                      filtering=_filtering(no_filtering, filtering))
     t0 = time.perf_counter()
     spec = dataclasses.replace(spec, level=converged_level(spec, rtol))
-    con = _console(err=True)
-    bar: Any = None
-    if con.is_terminal and not as_json and not _quiet():
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
-
-        bar = Progress("sweep", BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                       console=con, transient=True)
     try:
-        if bar is None:
+        with _counted("sweep: blocks") as progress:
             ds = run_sweep(spec, out, block=block, workers=workers, scheduler=scheduler,
-                           resume=resume)
-        else:
-            with bar:
-                task = bar.add_task("sweep", total=None)
-                ds = run_sweep(spec, out, block=block, workers=workers, scheduler=scheduler,
-                               resume=resume,
-                               progress=lambda done, total: bar.update(task, completed=done,
-                                                                       total=total))
+                           resume=resume, progress=progress)
     except KeyboardInterrupt as err:
         _interrupted(err)
     seconds = time.perf_counter() - t0
