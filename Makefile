@@ -8,21 +8,21 @@ STAMP := $(VENV)/.installed
 VENV_MIN := .venv-min
 STAMP_MIN := $(VENV_MIN)/.installed
 
-.PHONY: install lock paper test test-min test-py sdist-check lint bench docs clean
+.PHONY: install lock paper test test-min test-py sdist-check browser lint bench docs clean
 
 install: $(STAMP)
 
 $(STAMP): pyproject.toml constraints/locked.txt
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -c constraints/locked.txt -e ".[test,fast,docs]"
+	$(BIN)/python -m pip install --quiet -c constraints/locked.txt -e ".[test,fast,docs,app]"
 	@touch $(STAMP)
 
 # constraints/locked.txt anew from the newest versions that pyproject.toml allows
 lock:
 	rm -rf .venv-lock && $(PYTHON) -m venv .venv-lock
 	.venv-lock/bin/python -m pip install --quiet --upgrade pip
-	.venv-lock/bin/python -m pip install --quiet -e ".[test,fast,docs]"
+	.venv-lock/bin/python -m pip install --quiet -e ".[test,fast,docs,app]"
 	{ echo "# Versions that make install uses (pip -c): reproducible installs. make lock regenerates it"; \
 	  echo "# from the newest versions pyproject.toml allows; constraints/minimum.txt holds the floors."; \
 	  .venv-lock/bin/python -m pip freeze --exclude-editable | grep -v '^railride'; } > constraints/locked.txt
@@ -48,6 +48,11 @@ $(STAMP_MIN): pyproject.toml constraints/minimum.txt
 # theirs, not railride's
 test-min: $(STAMP_MIN)
 	$(VENV_MIN)/bin/python -m pytest -q -p no:cacheprovider -W ignore::DeprecationWarning
+
+# Debian's Chromium for the browser tests of railride app (Playwright drives it; no browser
+# is downloaded)
+browser:
+	command -v chromium >/dev/null || (apt-get update && apt-get install -y chromium)
 
 # the whole suite on the other Python versions this machine has (PYTHONS), each in a venv
 # of its own (.venv-3.12, ...) with the locked versions; a version it does not have is skipped
@@ -94,6 +99,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_band.py
 	$(BIN)/python bench/bench_rms.py
 	$(BIN)/python bench/bench_studies.py
+	$(BIN)/python bench/bench_app.py
 
 clean:
 	rm -rf out site .pytest_cache .mypy_cache .ruff_cache .venv-min .venv-3.*

@@ -85,6 +85,7 @@ nav:
       - reliability.md
       - performance.md
       - json.md
+      - Design explorer: app.md
   # each page is written by docs/hooks.py: reference/NAME.md documents module NAME
   - API reference:
       - reference/railride.md

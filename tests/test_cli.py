@@ -725,7 +725,7 @@ def test_cli_import_is_light():
     import sys
 
     code = ("import sys, railride.cli; heavy = ['numpy', 'scipy', 'scipy.stats', 'matplotlib', "
-            "'xarray', 'numba', 'pydantic', 'dask']; "
+            "'xarray', 'numba', 'pydantic', 'dask', 'panel', 'bokeh']; "
             "print(','.join(m for m in heavy if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
