@@ -77,7 +77,7 @@ test-py:
 # the source distribution holds the tests and their data: build it, unpack it and run a
 # part of its tests against its own sources
 sdist-check: $(STAMP)
-	rm -rf out/sdist
+	rm -rf out/sdist && mkdir -p out/sdist
 	$(BIN)/python -m build --sdist --outdir out/sdist . > out/sdist.log 2>&1 || { cat out/sdist.log; exit 1; }
 	tar xzf out/sdist/railride-*.tar.gz -C out/sdist
 	cd out/sdist/railride-*/ && PYTHONPATH=src ../../../$(BIN)/python -c \
