@@ -9,7 +9,8 @@ and loaded the compiled kernel (a subprocess each): every per-sweep cost (the co
 weights, the eliminations, the threads, the dataset) is inside it. "first call" is the same
 run without those imports done beforehand; "warm" a repeated call in one process. Memory:
 the peak of the allocations made by the cube (``tracemalloc``, which sees numpy's) and the
-process's peak resident size. The peers, timed on a sample and extrapolated to the cube:
+process's peak resident size. The peers run with one BLAS thread, as railride's workers
+do; they are timed on a sample and extrapolated to the cube:
 
 * ``naive``: python-control, ``ss`` + ``frequency_response`` per design and speed on a
   2000-point uniform grid over that speed's band, the trapezoidal rule;
@@ -126,6 +127,14 @@ def main() -> None:
         c = np.hstack([rows, np.zeros((rows.shape[0], a.shape[0] - rows.shape[1]))])
         return control.ss(a, b, c, np.zeros((rows.shape[0], b.shape[1]))), model
 
+    # The peers do one design at a time: their small matrix products run with one BLAS
+    # thread, as railride's workers do (threads of a multi-threaded BLAS that wait for a
+    # processor would make them many times slower on a loaded machine, which is not the
+    # peers' cost)
+    from threadpoolctl import threadpool_limits
+
+    one_thread = threadpool_limits(1, "blas")
+
     # control_nodes: per design, reused for every speed
     diff_nodes = []
 
@@ -195,6 +204,7 @@ def main() -> None:
     t0 = time.perf_counter()
     closed_form(slice(m, 2 * m))
     closed_cold = (time.perf_counter() - t0) * spec.n_designs / m
+    one_thread.restore_original_limits()
     rr_cold = float(np.median(cold))
     peers = {
         "naive": (naive_cold, naive_warm, max(diff_naive)),
@@ -218,6 +228,7 @@ def main() -> None:
                     peers.items()},
         "max_relative_difference": {k: d for k, (*_, d) in peers.items()},
         "repeats": REPEATS,
+        "peers_blas_threads": 1,
         "statistic": "median",
         "cores": os.cpu_count(),
         "control_version": control.__version__,
