@@ -75,6 +75,10 @@ CASES: dict[str, tuple[str, list[str]]] = {
     "export": ("export", ["export", "--out", "{tmp}/vehicle.mat"]),
     "export-track": ("export", ["export", "--out", "{tmp}/vehicle.json", "--speed-kmh",
                                 "200", "--pade-order", "2", "--f-max", "20"]),
+    "study-control": ("study control", ["study", "control", "--speed-kmh", "200",
+                                        "--length-m", "400", "--pade-order", "2",
+                                        "--stroke-limit-ratio", "2", "--f-max", "15",
+                                        "--out", "{tmp}/control"]),
 }
 
 #: Cases whose output carries a key that only some options give, and that key.

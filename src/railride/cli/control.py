@@ -1,4 +1,5 @@
-"""``railride export`` (the state-space system) and ``railride study control``."""
+"""``railride export`` (the state-space system) and ``railride study control`` (the
+comparison of active and semi-active secondary suspensions with the passive optimum)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from ..errors import InputError
 from ._common import (
     _band,
     _emit,
+    _make_out,
     _speed,
     _status,
     _table,
@@ -23,6 +25,7 @@ from ._common import (
     track_options,
     vehicle_argument,
 )
+from .studies import study
 
 #: ``railride.control.statespace.OUTPUT_KINDS`` and ``FORMATS``, written out so that
 #: building the command line imports no numerical module.
@@ -132,3 +135,114 @@ def export_command(vehicle: Path | None, out: Path, fmt: str | None, outputs: st
         _emit(data)
         return
     _table(f"State space of {v.name}", ["quantity", "value"], rows, [f"wrote {out}"])
+
+
+@study.command("control")
+@vehicle_argument
+@click.option("--speed-kmh", "speeds", type=float, multiple=True,
+              help="Speed [km/h] (repeat; default 120, 200 and 300).")
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="Directory for control_study.csv and control_study.png.")
+@click.option("--comfort-weight", type=float, default=1.0, show_default=True,
+              help="Weight of the Wb-weighted car body accelerations in the cost [-].")
+@click.option("--stroke-weight", type=float, default=0.01, show_default=True,
+              help="Weight of the secondary strokes in the cost [-].")
+@click.option("--force-weight", type=float, default=0.1, show_default=True,
+              help="Weight of the secondary forces in the cost [-].")
+@click.option("--stroke-limit-ratio", type=float, default=0.5, show_default=True,
+              help="Stroke limit of the last LQG case, relative to the passive optimum's "
+              "stroke RMS [-].")
+@click.option("--semi-zeta-min", type=float, default=0.02, show_default=True,
+              help="Least damping of the semi-active damper, as c / sqrt(k2 m_c) [-].")
+@click.option("--semi-zeta-max", type=float, default=0.5, show_default=True,
+              help="Largest damping of the semi-active damper, as c / sqrt(k2 m_c) [-].")
+@click.option("--lag-ms", type=float, default=10.0, show_default=True,
+              help="Time constant of the semi-active valve [ms].")
+@click.option("--length-m", type=float, default=2000.0, show_default=True,
+              help="Track length of the semi-active runs [m].")
+@click.option("--seed", type=int, default=1, show_default=True,
+              help="Seed of their track.")
+@click.option("--pade-order", type=int, default=None,
+              help="Padé order of the axle delays in the LQG design model (default: the "
+              "least within 1e-2 of the longest delay up to 10 Hz, at most 32).")
+@click.option("--filter-order", type=int, default=4, show_default=True,
+              help="Poles of the shaping filter in the LQG design model.")
+@band_options
+@track_options
+@json_option
+def study_control_command(vehicle: Path | None, speeds: tuple[float, ...], out: Path,
+                          comfort_weight: float, stroke_weight: float, force_weight: float,
+                          stroke_limit_ratio: float, semi_zeta_min: float,
+                          semi_zeta_max: float, lag_ms: float, length_m: float, seed: int,
+                          pade_order: int | None, filter_order: int, f_min: float,
+                          f_max: float | None, lambda_min: float | None,
+                          lambda_max: float | None, track_a: float | None,
+                          track_b: float | None, track_name: str, track_file: Path | None,
+                          track_params: tuple[str, ...], as_json: bool) -> None:
+    """The passive optimum, the ideal and the clipped skyhook, LQG and LQG with a stroke
+    limit, for VEHICLE (default: the paper's car and the flexible example car) at each
+    speed: comfort, bogie pitch, stroke, force and the car body PSD (docs/control.md)."""
+    from ..control.study import CASES, control_study
+
+    vehicles = None if vehicle is None else [_vehicle(vehicle, None, None)]
+    kmh = list(speeds) if speeds else [120.0, 200.0, 300.0]
+    for value in kmh:
+        _speed(value)
+    band = _band(f_min, f_max, lambda_min, lambda_max)
+    track = _track(track_a, track_b, track_name, track_file, track_params)
+    names = {"comfort_weight": "--comfort-weight", "stroke_weight": "--stroke-weight",
+             "force_weight": "--force-weight", "stroke_limit_ratio": "--stroke-limit-ratio",
+             "semi_active_ratios": "--semi-zeta-min", "c_min": "--semi-zeta-min",
+             "lag": "--lag-ms", "length": "--length-m", "seed": "--seed",
+             "pade_order": "--pade-order", "filter_order": "--filter-order",
+             "speed_kmh": "--speed-kmh", "stroke_limit": "--stroke-limit-ratio",
+             "weights": "--force-weight"}
+    try:
+        with _status("the control study (optimisations, semi-active runs, LQG designs)"):
+            s = control_study(vehicles, kmh, band=band, track=track,
+                              comfort_weight=comfort_weight, stroke_weight=stroke_weight,
+                              force_weight=force_weight,
+                              stroke_limit_ratio=stroke_limit_ratio,
+                              semi_active_ratios=(semi_zeta_min, semi_zeta_max),
+                              lag=lag_ms / 1000.0, length=length_m, seed=seed,
+                              pade_order=pade_order, filter_order=filter_order)
+    except InputError as err:
+        raise _renamed(err, names) from None
+    _make_out(out)
+    files = [s.to_csv(out / "control_study.csv"), s.save(out / "control_study.png")]
+    if as_json:
+        _emit({
+            "vehicles": list(s.vehicles),
+            "speed_kmh": s.speeds_kmh.tolist(),
+            "rows": [{"vehicle": c.vehicle, "speed_kmh": c.speed_kmh, "case": c.case,
+                      "comfort_index_n": c.comfort_index_n.tolist(),
+                      "bogie_pitch_rms_m_s2": c.bogie_pitch_rms,
+                      "stroke_rms_m": c.stroke_rms, "force_rms_n": c.force_rms,
+                      "cost": c.cost, "parameters": c.parameters} for c in s.cases],
+            "settings": {"comfort_weight": comfort_weight, "stroke_weight": stroke_weight,
+                         "force_weight": force_weight,
+                         "stroke_limit_ratio": stroke_limit_ratio,
+                         "semi_zeta_min": semi_zeta_min, "semi_zeta_max": semi_zeta_max,
+                         "lag_s": lag_ms / 1000.0, "length_m": length_m, "seed": seed,
+                         "pade_order": pade_order, "filter_order": filter_order},
+            "track": track.describe(),
+            "files": [str(p) for p in files],
+        })
+        return
+    last = (s.vehicles[-1], float(s.speeds_kmh[-1]))
+    for name in s.vehicles:
+        for v in s.speeds_kmh:
+            rows = []
+            for case in CASES:
+                c = s.case(name, float(v), case)
+                rows.append([case, *(f"{n:.3f}" for n in c.comfort_index_n),
+                             f"{c.bogie_pitch_rms:.3f}", f"{1e3 * c.stroke_rms:.3f}",
+                             f"{1e-3 * c.force_rms:.3f}", f"{c.cost:.3f}"])
+            notes = []
+            if (name, float(v)) == last:
+                notes = ["N: EN 12299 6 a_wb at the centre and above the leading and trailing "
+                         "bogies; pitch: leading bogie [m/s^2]; stroke [mm] and force [kN]: "
+                         "RMS, the larger bogie; J: the LQG cost (docs/control.md)",
+                         *(f"wrote {p}" for p in files)]
+            _table(f"{name}, {v:g} km/h", ["case", "N 0", "N +a2", "N -a2", "pitch",
+                                             "stroke", "force", "J"], rows, notes)

@@ -600,6 +600,61 @@ class ExportOutput(_BandOutput):
         "same layout (absent unless --speed-kmh).")
 
 
+class ControlRow(_Model):
+    """One case of the control study at one speed."""
+
+    vehicle: str = Field(description="The vehicle's name.")
+    speed_kmh: float = Field(description="Speed [km/h].")
+    case: Literal["passive optimum", "ideal skyhook", "clipped skyhook", "LQG",
+                  "LQG, stroke limit"] = Field(description="The case (docs/control.md).")
+    comfort_index_n: list[float] = Field(
+        description="EN 12299 N = 6 a_wb at the centre and above the leading and trailing "
+        "bogies [-].")
+    bogie_pitch_rms_m_s2: float = Field(
+        description="RMS pitch acceleration of the leading bogie above its axle [m/s^2].")
+    stroke_rms_m: float = Field(description="The larger secondary stroke RMS [m].")
+    force_rms_n: float = Field(description="The larger secondary force RMS (damper, skyhook "
+                               "element or actuator) [N].")
+    cost: float = Field(description="The LQG cost J of the case, scaled by the passive "
+                        "optimum's RMS values [-].")
+    parameters: dict[str, float] = Field(
+        description="What defines the case, SI units (zeta_secondary, c_sky_ns_per_m, "
+        "c_min_ns_per_m, c_max_ns_per_m, lag_s, stroke_weight, pade_order, ...).")
+
+
+class ControlSettings(_Model):
+    """The choices of the control study."""
+
+    comfort_weight: float = Field(description="q_a of the cost [-] (--comfort-weight).")
+    stroke_weight: float = Field(description="q_s of the cost [-] (--stroke-weight).")
+    force_weight: float = Field(description="q_f of the cost [-] (--force-weight).")
+    stroke_limit_ratio: float = Field(description="Stroke limit of the last case over the "
+                                      "passive optimum's stroke RMS [-].")
+    semi_zeta_min: float = Field(description="Least semi-active damping, c / sqrt(k2 m_c) "
+                                 "[-].")
+    semi_zeta_max: float = Field(description="Largest semi-active damping, c / sqrt(k2 "
+                                 "m_c) [-].")
+    lag_s: float = Field(description="Time constant of the semi-active valve [s].")
+    length_m: float = Field(description="Track length of the semi-active runs [m].")
+    seed: int = Field(description="Seed of their track.")
+    pade_order: int | None = Field(description="Padé order of the LQG design model's axle "
+                                   "delays; null: chosen at each speed (accurate to 10 Hz).")
+    filter_order: int = Field(description="Poles of the LQG design model's shaping filter.")
+
+
+class StudyControlOutput(_BandOutput):
+    """railride study control --json: the passive optimum, the ideal and the clipped
+    skyhook, LQG and LQG with a stroke limit."""
+
+    vehicles: list[str] = Field(description="The vehicles' names.")
+    speed_kmh: list[float] = Field(description="Speeds [km/h].")
+    rows: list[ControlRow] = Field(description="One row per vehicle, speed and case.")
+    settings: ControlSettings
+    track: TrackDescription
+    files: list[str] = Field(description="Files written (control_study.csv, "
+                             "control_study.png).")
+
+
 # -- the error ----------------------------------------------------------------------------
 
 
@@ -637,6 +692,7 @@ OUTPUTS: dict[str, type[_Versions]] = {
     "study comfort-map": StudyComfortMapOutput,
     "study flexible": StudyFlexibleOutput,
     "export": ExportOutput,
+    "study control": StudyControlOutput,
 }
 
 

@@ -41,6 +41,7 @@ __all__ = [
     "ActiveResponse",
     "ClosedLoopSimulation",
     "LqgDesign",
+    "auto_pade_order",
     "closed_loop_simulation",
     "evaluate",
     "lqg_design",
@@ -68,6 +69,13 @@ from .track import ShapingFilter, _series, track_model
 _System = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
                 NDArray[np.float64]]
 
+#: Frequency up to which :func:`auto_pade_order` makes the longest delay accurate [Hz].
+PADE_ACCURATE_HZ = 10.0
+#: ``omega tau`` up to which the ``[n/n]`` Padé approximant is within 1e-2 of the delay,
+#: over ``n``: measured 1.33 at ``n = 8``, 1.54 at 16, 1.64 at 24 and 1.69 at 32.
+PADE_REACH = 1.3
+#: The highest order :func:`auto_pade_order` gives.
+MAX_AUTO_PADE_ORDER = 32
 #: Decades by which the stroke weight is raised, at most, to meet a stroke limit.
 _MAX_DECADES = 8
 #: Bandwidth over which the measurement noise has its stated RMS [Hz].
@@ -239,15 +247,31 @@ class LqgDesign(_ResultMixin):
 def _controller_response(a: NDArray[np.float64], b: NDArray[np.float64],
                          c: NDArray[np.float64], omega: NDArray[np.float64]
                          ) -> NDArray[np.complex128]:
-    lam, vec = np.linalg.eig(a)
-    if np.linalg.cond(vec) < 1e8:
-        left = c @ vec  # (2, n)
-        right = np.linalg.solve(vec, b)  # (n, n_y)
-        inv = 1.0 / (1j * omega[:, None] - lam[None, :])  # (F, n)
-        return np.asarray(np.einsum("in,fn,nj->fij", left, inv, right), dtype=complex)
-    z = 1j * omega[:, None, None] * np.eye(a.shape[0]) - a
-    return np.asarray(c @ np.linalg.solve(z, np.broadcast_to(b.astype(complex),
-                                                              (omega.size, *b.shape))))
+    """``C (i omega I - A)^-1 B``, ``(n_f, n_out, n_in)``: from the eigenvectors of the
+    balanced ``A`` where they reproduce dense solves at eight check frequencies to 1e-9,
+    else by a dense solve at every frequency."""
+    import scipy.linalg
+
+    def dense(w: NDArray[np.float64]) -> NDArray[np.complex128]:
+        z = 1j * w[:, None, None] * np.eye(a.shape[0]) - a
+        return np.asarray(c @ np.linalg.solve(
+            z, np.broadcast_to(b.astype(complex), (w.size, *b.shape))))
+
+    ab, (sc, _) = scipy.linalg.matrix_balance(a, permute=False, separate=True)
+    lam, vec = np.linalg.eig(ab)
+    if np.all(np.isfinite(lam)) and np.linalg.cond(vec) < 1e15:
+        left = (c * sc[None, :]) @ vec  # (n_out, n)
+        right = np.linalg.solve(vec, b / sc[:, None])  # (n, n_in)
+
+        def modal(w: NDArray[np.float64]) -> NDArray[np.complex128]:
+            inv = 1.0 / (1j * w[:, None] - lam[None, :])  # (F, n)
+            return np.asarray(np.einsum("in,fn,nj->fij", left, inv, right), dtype=complex)
+
+        check = np.unique(np.quantile(omega, np.linspace(0, 1, 8)))
+        ref = dense(check)
+        if np.max(np.abs(modal(check) - ref)) <= 1e-9 * max(float(np.max(np.abs(ref))), 1e-300):
+            return modal(omega)
+    return dense(omega)
 
 
 @dataclass(frozen=True)
@@ -261,6 +285,28 @@ class _ActivePlant:
     stroke: list[int]
     force: list[int]  # secondary damper forces (or [] without damper)
     meas: list[int]  # car body above the bogies, strokes
+
+
+def auto_pade_order(axle_positions: ArrayLike, speed: float) -> int:
+    """The least Padé order within 1e-2 of the longest axle delay up to 10 Hz.
+
+    Parameters
+    ----------
+    axle_positions : array_like
+        ``x`` of the axles [m].
+    speed : float
+        [m/s].
+
+    Returns
+    -------
+    int
+        ``ceil(2 pi PADE_ACCURATE_HZ tau_max / PADE_REACH)``, at least 4 and at most
+        :data:`MAX_AUTO_PADE_ORDER` (``tau_max`` the longest delay [s]).
+    """
+    x = np.asarray(axle_positions, dtype=float)
+    tau = float(np.ptp(x)) / check_speed(speed)
+    n = math.ceil(2 * math.pi * PADE_ACCURATE_HZ * tau / PADE_REACH)
+    return int(min(max(n, 4), MAX_AUTO_PADE_ORDER))
 
 
 def without_secondary_damper(vehicle: Vehicle) -> Vehicle:
@@ -450,6 +496,18 @@ def _design_model(plant: _ActivePlant, tm: Any, wsys: _System,
     return _DesignModel(a=a, b=bf, g=g, c=cm, d=dm, q=qmat, r=rmat, v=vmat, c_wb=cwb)
 
 
+def _care(a: NDArray[np.float64], b: NDArray[np.float64], q: NDArray[np.float64],
+          r: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``scipy.linalg.solve_continuous_are``, once more without balancing if it fails."""
+    import scipy.linalg
+
+    q = 0.5 * (q + q.T)
+    try:
+        return np.asarray(scipy.linalg.solve_continuous_are(a, b, q, r))
+    except (np.linalg.LinAlgError, ValueError):
+        return np.asarray(scipy.linalg.solve_continuous_are(a, b, q, r, balanced=False))
+
+
 def _design(plant: _ActivePlant, tm: Any, wsys: _System, q: tuple[float, float, float],
             refs: tuple[float, float, float], noise: float) -> tuple[Any, ...]:
     """Controller ``(A_k, B_k, C_k)`` and the design model's Wb RMS, or InputError."""
@@ -460,15 +518,38 @@ def _design(plant: _ActivePlant, tm: Any, wsys: _System, q: tuple[float, float, 
     qmat, rmat, vmat, cwb = dmod.q, dmod.r, dmod.v, dmod.c_wb
     n = a.shape[0]
     acc = plant.acc
+
+    # the Wb states (last) are driven by the others and reach no measurement and no
+    # noise: the filter's Riccati equation splits into one on the rest and a Sylvester
+    # equation for their cross covariance (the same solution, better conditioned)
+    m = n - len(acc) * wsys[0].shape[0]
+    assert not np.any(a[:m, m:]) and not np.any(cm[:, m:]) and not np.any(g[m:])
+    # both equations in states scaled by their open-loop RMS and, for the filter,
+    # measurements scaled by their noise: without it the filter's equation is solved to
+    # 1e-1 at high Padé orders, with it to 1e-10 (residuals relative to its terms)
+    cov = scipy.linalg.solve_continuous_lyapunov(a, -g @ g.T)
+    d = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    d = np.where(d > 1e-9 * d.max(), d, d.max())
     try:
-        p = scipy.linalg.solve_continuous_are(a, bf, qmat, rmat)
-        s = scipy.linalg.solve_continuous_are(a.T, cm.T, g @ g.T, vmat)
+        ps = _care(a / d[:, None] * d[None, :], bf / d[:, None], qmat * d[:, None] * d[None, :],
+                   rmat)
+        sv = np.sqrt(np.diag(vmat))
+        dm_ = d[:m]
+        a11 = a[:m, :m] / dm_[:, None] * dm_[None, :]
+        c1 = cm[:, :m] * dm_[None, :] / sv[:, None]
+        g1 = g[:m] / dm_[:, None]
+        s11 = _care(a11.T, c1.T, g1 @ g1.T, np.eye(sv.size)) * dm_[:, None] * dm_[None, :]
     except (np.linalg.LinAlgError, ValueError) as err:
-        raise InputError([("weights", f"the Riccati equations have no stabilising solution "
-                                      f"for these weights ({err}); raise the force weight")]
+        raise InputError([("weights", f"the Riccati equations of the design model have no "
+                                      f"stabilising solution that scipy can find ({err}); "
+                                      "change the Padé order or raise the force weight")]
                          ) from None
-    kgain = np.linalg.solve(rmat, bf.T @ p)  # f = -K x
-    lgain = s @ cm.T @ np.linalg.inv(vmat)
+    kgain = np.linalg.solve(rmat, (bf / d[:, None]).T @ ps) / d[None, :]  # f = -K x
+    vinv = np.linalg.inv(vmat)
+    l1 = s11 @ cm[:, :m].T @ vinv
+    sw1 = scipy.linalg.solve_sylvester(a[m:, m:], (a[:m, :m] - l1 @ cm[:, :m]).T,
+                                       -a[m:, :m] @ s11)
+    lgain = np.vstack([l1, sw1 @ cm[:, :m].T @ vinv])
     ak = a - bf @ kgain - lgain @ cm + lgain @ dm @ kgain
     # the design model's own closed loop (state and estimate), driven by the track alone
     acl = np.block([[a, -bf @ kgain], [lgain @ cm, ak - lgain @ dm @ kgain]])
@@ -503,7 +584,7 @@ def lqg_design(
     stroke_limit: float | None = None,
     reference: Vehicle | None = None,
     keep_damper: bool = False,
-    pade_order: int = 8,
+    pade_order: int | None = None,
     filter_order: int = 4,
     measurement_noise: float = 0.01,
     wb: str = "Wb",
@@ -533,8 +614,12 @@ def lqg_design(
         The passive vehicle whose RMS values scale the cost; default ``vehicle``.
     keep_damper : bool
         Keep the passive secondary damper beside the actuator.
-    pade_order, filter_order : int
-        Of the design model's track (:func:`railride.control.track.track_model`).
+    pade_order : int, optional
+        Padé order of the design model's axle delays; default :func:`auto_pade_order`
+        (accurate to 10 Hz).
+    filter_order : int
+        Poles of the design model's shaping filter (:func:`railride.control.track.
+        track_model`).
     measurement_noise : float
         RMS of each measurement's noise over 100 Hz, relative to the reference's RMS of
         the same quantity [-], > 0.
@@ -569,6 +654,8 @@ def lqg_design(
         raise InputError([("reference", "needs a secondary damper (its force scales the "
                                         "cost)")])
     plant = _active_plant(vehicle, keep_damper)
+    if pade_order is None:
+        pade_order = auto_pade_order(plant.ss.axle_positions, speed)
     tm = track_model(plant.ss.axle_positions, speed, track=track, pade_order=pade_order,
                      filter_order=filter_order, band=band)
     wsys = weighting_statespace(wb)
@@ -659,14 +746,40 @@ class ClosedLoopSimulation(_ResultMixin):
                        "frequency_domain_stroke_rms")
 
 
+def _periodic_states(a: NDArray[np.float64], b: NDArray[np.float64],
+                     u: NDArray[np.float64], dt: float) -> NDArray[np.float64]:
+    """States ``(n, N)`` of ``x' = A x + B u`` at the samples, ``u`` ``(n_u, N)`` one period
+    of a periodic input linear between samples, in the periodic steady state."""
+    import scipy.linalg
+
+    from .semiactive import _hold_matrices
+
+    phi, g1, g2 = _hold_matrices(a, b, dt)
+    drive = ((g1 - g2) @ u + g2 @ np.roll(u, -1, axis=1)).T  # (N, n)
+    n_t = u.shape[1]
+    # the state after one period from rest, then the periodic start: x0 = Phi^N x0 + s
+    x = np.zeros(a.shape[0])
+    for k in range(n_t):
+        x = phi @ x + drive[k]
+    x0 = np.linalg.solve(np.eye(a.shape[0]) - scipy.linalg.expm(a * dt * n_t), x)
+    out = np.empty((a.shape[0], n_t))
+    x = x0
+    for k in range(n_t):
+        out[:, k] = x
+        x = phi @ x + drive[k]
+    return out
+
+
 def closed_loop_simulation(design: LqgDesign, length: float, *, seed: int,
                            track: TrackSpectrum | None = None,
                            band: Band = DEFAULT_BAND) -> ClosedLoopSimulation:
     """Run the exact vehicle with the controller of ``design`` over a generated track.
 
-    The closed loop is linear: it is integrated in its modal form, exactly for inputs
-    linear between samples and in its periodic steady state, as in
-    :func:`railride.simulate.simulate` (the same profile for the same arguments).
+    The closed loop is linear: it is integrated exactly for inputs linear between
+    samples (the hold matrices of :mod:`railride.control.semiactive`) and started in its
+    periodic steady state, as :func:`railride.simulate.simulate` does in modal form (the
+    same profile for the same arguments; the modal form is ill-conditioned for some
+    controllers).
 
     Parameters
     ----------
@@ -687,7 +800,6 @@ def closed_loop_simulation(design: LqgDesign, length: float, *, seed: int,
         The histories and their RMS values beside the frequency-domain ones over the same
         band.
     """
-    from ..simulate import _modal_periodic_response
     from .semiactive import _profile
 
     plant: _ActivePlant = design._plant
@@ -706,7 +818,7 @@ def closed_loop_simulation(design: LqgDesign, length: float, *, seed: int,
     dt = profile.spacing / speed
     u = np.stack([profile.elevation(float(xa)) for xa in plant.ss.axle_positions])
     du = np.stack([speed * profile.slope(float(xa)) for xa in plant.ss.axle_positions])
-    y = _modal_periodic_response(acl, bcl, ccl, u, dt, None)
+    y = ccl @ _periodic_states(acl, bcl, u, dt)
     y[: len(out)] += rf.d_u[out] @ u + rf.d_du[out] @ du
     limits = (profile.wavenumber_band[0] * speed / (2 * np.pi),
               profile.wavenumber_band[1] * speed / (2 * np.pi))

@@ -1,0 +1,120 @@
+"""The control comparison study (railride.control.study, railride study control)."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cli_helpers import assert_refused, invoke
+from railride import load_vehicle, paper_vehicle
+from railride.comfort.vehicle import comfort
+from railride.control.lqg import evaluate, without_secondary_damper
+from railride.control.study import CASES, control_study, flexible_example
+from railride.spectra import Band
+
+REPO = Path(__file__).resolve().parents[1]
+BAND = Band(f_max=20.0)
+SETTINGS = {"band": BAND, "length": 500.0, "pade_order": 4, "stroke_limit_ratio": 0.6}
+
+
+@pytest.fixture(scope="module")
+def study():
+    return control_study([paper_vehicle()], [200.0], **SETTINGS)
+
+
+def test_flexible_example_is_the_example_file():
+    assert flexible_example() == load_vehicle(REPO / "examples" / "flexible_vehicle.toml")
+
+
+def test_every_case_once(study):
+    assert [c.case for c in study.cases] == list(CASES)
+    for c in study.cases:
+        assert c.comfort_index_n.shape == (3,) and np.all(c.comfort_index_n > 0)
+        assert c.psd_frequency.size == c.psd.size > 10 and np.all(c.psd >= 0)
+
+
+def test_passive_optimum_is_railride_comfort_at_the_optimal_damping(study):
+    v = paper_vehicle()
+    c = study.case(v.name, 200.0, "passive optimum")
+    vo = v.with_damping_ratios(secondary=c.parameters["zeta_secondary"])
+    ref = comfort(vo, 200 / 3.6, [0.0, v.a2, -v.a2], band=BAND)
+    np.testing.assert_allclose(c.comfort_index_n, ref.comfort_index_n, rtol=1e-5)
+    # and the optimum: a little more or less damping is worse at the centre
+    for z in (0.9, 1.1):
+        other = comfort(v.with_damping_ratios(secondary=z * c.parameters["zeta_secondary"]),
+                        200 / 3.6, 0.0, band=BAND)
+        assert other.comfort_index_n[0] > c.comfort_index_n[0]
+
+
+def test_ideal_skyhook_gain_minimises_the_cost(study):
+    v = paper_vehicle()
+    c = study.case(v.name, 200.0, "ideal skyhook")
+    passive = study.case(v.name, 200.0, "passive optimum")
+    vo = v.with_damping_ratios(secondary=passive.parameters["zeta_secondary"])
+    ref = evaluate(vo, 200 / 3.6, band=BAND)
+    a0, s0, f0 = ref.awb_rms.max(), ref.stroke_rms.max(), ref.force_rms.max()
+
+    def cost(gain):
+        r = evaluate(dataclasses.replace(without_secondary_damper(v), secondary_skyhook=gain),
+                     200 / 3.6, band=BAND)
+        return (np.sum((r.awb_rms / a0) ** 2) + 0.01 * np.sum((r.stroke_rms / s0) ** 2)
+                + 0.1 * np.sum((r.force_rms / f0) ** 2))
+
+    gain = c.parameters["c_sky_ns_per_m"]
+    assert cost(gain) == pytest.approx(c.cost, rel=1e-4)
+    assert cost(0.8 * gain) > c.cost and cost(1.25 * gain) > c.cost
+    assert passive.cost == pytest.approx(
+        np.sum((ref.awb_rms / a0) ** 2) + 0.01 * np.sum((ref.stroke_rms / s0) ** 2)
+        + 0.1 * np.sum((ref.force_rms / f0) ** 2), rel=1e-9)
+
+
+def test_active_cases_beat_the_passive_optimum(study):
+    v = paper_vehicle()
+    passive = study.case(v.name, 200.0, "passive optimum")
+    lqg = study.case(v.name, 200.0, "LQG")
+    assert lqg.cost < passive.cost and lqg.comfort_index_n[0] < passive.comfort_index_n[0]
+    limited = study.case(v.name, 200.0, "LQG, stroke limit")
+    assert limited.stroke_rms <= 0.6 * passive.stroke_rms * (1 + 1e-3)
+    assert limited.parameters["stroke_limit_m"] == pytest.approx(0.6 * passive.stroke_rms)
+    semi = study.case(v.name, 200.0, "clipped skyhook")
+    assert semi.parameters["c_min_ns_per_m"] == pytest.approx(
+        0.02 * math.sqrt(v.secondary_stiffness * v.carbody_mass))
+    assert semi.cost < passive.cost
+
+
+def test_files(study, tmp_path):
+    rows = list(csv.DictReader(study.to_csv(tmp_path / "s.csv").open(encoding="utf-8")))
+    assert [r["case"] for r in rows] == list(CASES)
+    assert float(rows[0]["n_centre"]) == pytest.approx(study.cases[0].comfort_index_n[0],
+                                                       rel=1e-5)
+    png = study.save(tmp_path / "s.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    from railride.plots import new_axes
+
+    fig, ax = new_axes()
+    assert study.plot(ax=ax) is ax
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    assert len(ax.get_lines()) == len(CASES)
+    assert ax.get_xlabel() == "frequency [Hz]" and "Hz" in ax.get_ylabel()
+
+
+@pytest.mark.parametrize(("args", "needles"), [
+    (["--semi-zeta-min", "0.6"], ["--semi-zeta-min", "0.6"]),
+    (["--stroke-limit-ratio", "0"], ["--stroke-limit-ratio", "0"]),
+    (["--speed-kmh", "-5"], ["--speed-kmh", "-5"]),
+    (["--force-weight", "0"], ["--force-weight", "0"]),
+    (["--pade-order", "99"], ["--pade-order", "99"]),
+])
+def test_study_command_refuses_bad_input(args, needles, tmp_path):
+    out = tmp_path / "control"
+    result = invoke("study", "control", "--speed-kmh", "200", "--length-m", "400",
+                    "--f-max", "15", "--out", out, *args)
+    assert_refused(result, *needles, exit_code=1)
+    assert not out.exists()
