@@ -248,14 +248,12 @@ def _controller_response(a: NDArray[np.float64], b: NDArray[np.float64],
                          c: NDArray[np.float64], omega: NDArray[np.float64]
                          ) -> NDArray[np.complex128]:
     """``C (i omega I - A)^-1 B``, ``(n_f, n_out, n_in)``: from the eigenvectors of the
-    balanced ``A`` where they reproduce dense solves at eight check frequencies to 1e-9,
-    else by a dense solve at every frequency."""
+    balanced ``A`` where they reproduce direct solves at eight check frequencies to 1e-9,
+    else by a direct solve at every frequency (:func:`_schur_response`)."""
     import scipy.linalg
 
     def dense(w: NDArray[np.float64]) -> NDArray[np.complex128]:
-        z = 1j * w[:, None, None] * np.eye(a.shape[0]) - a
-        return np.asarray(c @ np.linalg.solve(
-            z, np.broadcast_to(b.astype(complex), (w.size, *b.shape))))
+        return _schur_response(a, b, c, w)
 
     ab, (sc, _) = scipy.linalg.matrix_balance(a, permute=False, separate=True)
     lam, vec = np.linalg.eig(ab)
@@ -272,6 +270,35 @@ def _controller_response(a: NDArray[np.float64], b: NDArray[np.float64],
         if np.max(np.abs(modal(check) - ref)) <= 1e-9 * max(float(np.max(np.abs(ref))), 1e-300):
             return modal(omega)
     return dense(omega)
+
+
+#: Frequencies per block of :func:`_schur_response`.
+_BLOCK = 2048
+
+
+def _schur_response(a: NDArray[np.float64], b: NDArray[np.float64],
+                    c: NDArray[np.float64], omega: NDArray[np.float64]
+                    ) -> NDArray[np.complex128]:
+    """``C (i omega I - A)^-1 B`` from the complex Schur form ``A = Z T Z^H`` (``T`` upper
+    triangular, ``Z`` unitary): one back substitution of ``i omega I - T`` a frequency,
+    ``n^2`` operations, the frequencies in blocks (both steps backward stable)."""
+    import scipy.linalg
+
+    t, z = scipy.linalg.schur(a, output="complex")
+    bt, ct = z.conj().T @ b, c @ z
+    n = t.shape[0]
+    diag = np.diagonal(t)
+    out = np.empty((omega.size, c.shape[0], b.shape[1]), dtype=complex)
+    m = b.shape[1]
+    for i0 in range(0, omega.size, _BLOCK):
+        w = omega[i0 : i0 + _BLOCK]
+        # row k of (i w - T) x = bt: (i w - T_kk) x_k = bt_k + sum_{j>k} T_kj x_j
+        x = np.empty((n, w.size, m), dtype=complex)
+        for k in range(n - 1, -1, -1):
+            acc = np.tensordot(t[k, k + 1 :], x[k + 1 :], axes=1) + bt[k][None, :]
+            x[k] = acc / (1j * w - diag[k])[:, None]
+        out[i0 : i0 + w.size] = np.tensordot(x, ct, axes=([0], [1])).transpose(0, 2, 1)
+    return out
 
 
 @dataclass(frozen=True)
@@ -660,7 +687,7 @@ def lqg_design(
                      filter_order=filter_order, band=band)
     wsys = weighting_statespace(wb)
 
-    def attempt(q_s: float, rtol: float = 1e-6) -> tuple[Any, ...]:
+    def attempt(q_s: float, rtol: float = 1e-5) -> tuple[Any, ...]:
         ctrl, design_awb, n = _design(plant, tm, wsys, (qa, q_s, qf), refs, noise)
         pole = _exact_poles(plant, ctrl)
         if pole >= 0:
@@ -674,13 +701,14 @@ def lqg_design(
     limited = False
     if stroke_limit is not None and result[4].stroke_rms.max() > stroke_limit:
         # the stroke falls as its weight rises: a decade at a time, then bisection of the
-        # logarithm of the weight to 5 % (RMS values to 1e-4 while searching)
+        # logarithm of the weight to 5 % (mean squares to 1e-3 while searching, 1e-5 at
+        # the end)
         limited = True
         lo = math.log(max(qs, 1e-6))
         hi = lo
         for _ in range(_MAX_DECADES):
             hi += math.log(10.0)
-            trial = attempt(math.exp(hi), 1e-4)
+            trial = attempt(math.exp(hi), 1e-3)
             if trial[4].stroke_rms.max() <= stroke_limit:
                 break
             lo = hi
@@ -691,7 +719,7 @@ def lqg_design(
                                                f"{stroke_limit!r} m")])
         while hi - lo > 0.05:
             mid = 0.5 * (lo + hi)
-            if attempt(math.exp(mid), 1e-4)[4].stroke_rms.max() > stroke_limit:
+            if attempt(math.exp(mid), 1e-3)[4].stroke_rms.max() > stroke_limit:
                 lo = mid
             else:
                 hi = mid
