@@ -177,6 +177,7 @@ class Outcome:
     seconds: float
     exception: BaseException | None = None  # an exception that escaped the command
     hung: bool = False
+    cpu_seconds: float | None = None  # processor time of a subprocess (user + system)
 
     def describe(self) -> str:
         head = "railride " + " ".join(_quote(a) for a in self.args)
@@ -244,6 +245,7 @@ def run_subprocess(args: Sequence[object], timeout: float = SUBPROCESS_TIMEOUT_S
     env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
            "MKL_NUM_THREADS": "1", "MPLBACKEND": "Agg"}
     t0 = time.perf_counter()
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     proc = subprocess.Popen([sys.executable, "-m", "railride.cli", *argv],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             preexec_fn=_limit_memory, env=env)
@@ -255,8 +257,10 @@ def run_subprocess(args: Sequence[object], timeout: float = SUBPROCESS_TIMEOUT_S
         out, err = proc.communicate()
         hung = True
     seconds = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)  # the child has been reaped
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     code = -1 if hung else proc.returncode
-    return Outcome(argv, code, out, err, seconds, hung=hung)
+    return Outcome(argv, code, out, err, seconds, hung=hung, cpu_seconds=cpu)
 
 
 # -- the contract -----------------------------------------------------------------------

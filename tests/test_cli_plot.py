@@ -114,3 +114,13 @@ def test_cli_plot_missing_or_foreign_file(tmp_path):
     junk = tmp_path / "junk.nc"
     junk.write_text("not netCDF")
     assert_refused(invoke("plot", junk), "CUBE", "not a netCDF", exit_code=1)
+
+
+def test_a_name_fixed_twice_is_refused(tmp_path, cube) -> None:
+    from cli_helpers import invoke
+
+    r = invoke("plot", cube[0], "--x", "9.6", "--fix", "zeta_primary=0.2", "--fix",
+               "zeta_primary=0.3", "--out", tmp_path / "m.png")
+    assert r.exit_code == 1
+    assert "zeta_primary is fixed twice" in r.stderr
+    assert not (tmp_path / "m.png").exists()

@@ -454,7 +454,7 @@ BOUNDS = [
                  id="track-generate-length-1e300"),
     pytest.param(["sensitivity", "--speed-kmh", "120", "--samples", str(10**12), "--out",
                   "@OUT@"], "--samples", id="sensitivity-samples-1e12"),
-    pytest.param(["sweep", "--speed-kmh", "1:400:1000000", "--zeta-primary", "0.3",
+    pytest.param(["sweep", "--speed-kmh", "5:400:1000000", "--zeta-primary", "0.3",
                   "--zeta-secondary", "0.1", "--out", "@OUT@/sweep.nc"], "--speed-kmh",
                  id="sweep-speeds-1e6"),
 ]
@@ -462,11 +462,12 @@ BOUNDS = [
 
 @pytest.mark.parametrize(("args", "option"), BOUNDS)
 def test_too_much_work_refused_quickly(tmp_path, args, option):
-    """A 2 GB address space, an answer within 5 s; refused naming ``option`` (if given)."""
+    """A 2 GB address space, an answer within 5 s of processor time (the wall time of a
+    loaded machine says nothing about the work); refused naming ``option`` (if given)."""
     out = tmp_path / "out"
     o = run_subprocess([a.replace("@OUT@", str(out)) for a in args] + ["--json"])
     check(o, out)
-    assert o.seconds <= ANSWER_WITHIN_S, o.describe()
+    assert o.cpu_seconds is not None and o.cpu_seconds <= ANSWER_WITHIN_S, o.describe()
     if option is None:
         return
     assert o.exit_code == 1, o.describe()

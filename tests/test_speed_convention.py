@@ -83,3 +83,34 @@ def test_km_h_studies_refuse_a_positional_speed() -> None:
         flexible_study(railride.paper_vehicle(), [10.0], [120.0])  # type: ignore[misc]
     with pytest.raises(InputError, match="give the speed"):
         robust_damping(railride.paper_vehicle())
+
+
+def test_sweep_spec_replace_and_checks() -> None:
+    import dataclasses
+
+    a = _spec(speed_kmh=[80.0, 160.0])
+    same = dataclasses.replace(a, level=1)
+    np.testing.assert_array_equal(same.speed_kmh, a.speed_kmh)  # no round trip via m/s
+    b = dataclasses.replace(a, speed_kmh=np.array([200.0]))
+    np.testing.assert_allclose(b.speed, [200 / 3.6], rtol=1e-15)
+    c = dataclasses.replace(a, speed=np.array([50.0]))
+    np.testing.assert_allclose(c.speed_kmh, [180.0], rtol=1e-15)
+    for bad, needle in ((float("nan"), "finite"), (-1.0, "speed"), (0.0, "speed"),
+                        (1e9, "at most 600 km/h"), (1.0, "at least 5 km/h")):
+        with pytest.raises(InputError, match=needle):
+            _spec(speed_kmh=[bad])
+    with pytest.raises(InputError, match="non-empty"):
+        _spec(speed_kmh=[])
+    with pytest.raises(InputError, match="non-empty"):
+        _spec(speed_kmh=[[80.0, 160.0]])
+
+
+def test_speed_is_a_number_and_a_running_speed() -> None:
+    v = railride.paper_vehicle()
+    for bad in ("160", True):
+        with pytest.raises(InputError, match="must be a number"):
+            railride.rms(v, x=[0.0], speed_kmh=bad)
+        with pytest.raises(InputError, match="must be a number"):
+            railride.rms(v, bad, [0.0])
+    with pytest.raises(InputError, match="at least 5 km/h"):
+        railride.rms(v, x=[0.0], speed_kmh=1e-6)

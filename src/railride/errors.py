@@ -9,6 +9,7 @@ from __future__ import annotations
 __all__ = [
     "MAX_SPEED_KMH",
     "MEMORY_LIMIT_BYTES",
+    "MIN_SPEED_KMH",
     "TIME_LIMIT_SECONDS",
     "ConvergenceWarning",
     "InputError",
@@ -122,10 +123,15 @@ def check_finite_positive(name: str, value: float, *, allow_zero: bool = False) 
 
 #: Highest speed accepted [km/h]: above the rail speed record (574.8 km/h, 2007).
 MAX_SPEED_KMH = 600.0
+#: Lowest speed accepted [km/h]: a running speed. Below it the band's frequencies map to
+#: wavelengths far shorter than any track spectrum states, and the axle phase factors
+#: oscillate so fast over the band that the quadrature's work grows without bound.
+MIN_SPEED_KMH = 5.0
 
 
 def check_speed(value: float, name: str = "speed") -> float:
-    """Speed [m/s], finite, > 0 and at most :data:`MAX_SPEED_KMH`, or :class:`InputError`.
+    """Speed [m/s], finite, from :data:`MIN_SPEED_KMH` to :data:`MAX_SPEED_KMH`, or
+    :class:`InputError`.
 
     Parameters
     ----------
@@ -142,10 +148,17 @@ def check_speed(value: float, name: str = "speed") -> float:
     Raises
     ------
     InputError
-        If ``value`` is not a finite number above 0 and at most ``MAX_SPEED_KMH / 3.6``
-        m/s.
+        If ``value`` is not a finite number from ``MIN_SPEED_KMH / 3.6`` to
+        ``MAX_SPEED_KMH / 3.6`` m/s.
     """
+    if isinstance(value, (bool, str)):
+        raise InputError([(name, f"must be a number [m/s], got {value!r}")])
     v = check_finite_positive(name, value)
+    if v < MIN_SPEED_KMH / 3.6 * (1 - 1e-12):
+        raise InputError([(
+            name, f"must be at least {MIN_SPEED_KMH:g} km/h ({MIN_SPEED_KMH / 3.6:.4g} m/s), "
+            f"got {value!r} m/s ({v * 3.6:.4g} km/h)"
+        )])
     if v > MAX_SPEED_KMH / 3.6 * (1 + 1e-12):
         raise InputError([(
             name, f"must be at most {MAX_SPEED_KMH:g} km/h ({MAX_SPEED_KMH / 3.6:.4g} m/s), "
@@ -185,6 +198,11 @@ def resolve_speed(speed: Any, speed_kmh: Any, name: str = "speed") -> Any:
     if speed is not None and speed_kmh is not None:
         raise InputError([(name, f"give one of speed [m/s] and speed_kmh [km/h], not both "
                                  f"(got speed={speed!r}, speed_kmh={speed_kmh!r})")])
+    for field, value in (("speed", speed), ("speed_kmh", speed_kmh)):
+        if isinstance(value, (bool, str)):
+            unit = "km/h" if field == "speed_kmh" else "m/s"
+            label = name if field == "speed" else f"{name}_kmh"
+            raise InputError([(label, f"must be a number [{unit}], got {value!r}")])
     if speed is not None:
         return speed
     try:

@@ -53,7 +53,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import __version__
-from .errors import InputError, RailrideError, RailrideWarning, check_work, resolve_speed
+from .errors import (
+    InputError,
+    RailrideError,
+    RailrideWarning,
+    check_speed,
+    check_work,
+    resolve_speed,
+)
 from .linalg import solve_pattern
 from .model import build_model
 from .response import axle_inputs, axle_transfer, check_filtering, output_rows
@@ -104,6 +111,12 @@ _BYTES_PER_SPEED = 3e5
 _SECONDS_PER_SPEED = 3e-3
 
 
+class _Resolved(np.ndarray):
+    """The speeds a :class:`SweepSpec` stored (both units): told apart from speeds a
+    caller gives, so that ``dataclasses.replace(spec, speed=...)`` and
+    ``replace(spec, speed_kmh=...)`` both take the new axis."""
+
+
 @dataclass(frozen=True, kw_only=True)
 class SweepSpec:
     """What a sweep computes.
@@ -142,21 +155,29 @@ class SweepSpec:
 
     def __post_init__(self) -> None:
         if self.speed is not None and self.speed_kmh is not None:
-            # dataclasses.replace passes both back: accept them when they agree
-            if np.allclose(np.asarray(self.speed, dtype=float) * 3.6,
-                           np.asarray(self.speed_kmh, dtype=float), rtol=1e-12, atol=0):
+            # dataclasses.replace passes both back, the one it changes as given and the
+            # other as this class stored it (_Resolved): the given one wins
+            if isinstance(self.speed, _Resolved):  # km/h kept when neither changes
                 object.__setattr__(self, "speed", None)
+            elif isinstance(self.speed_kmh, _Resolved):
+                object.__setattr__(self, "speed_kmh", None)
         resolve_speed(self.speed, self.speed_kmh, "speed")  # exactly one of the two
+        name = "speed_kmh" if self.speed_kmh is not None else "speed"
         given = self.speed_kmh if self.speed_kmh is not None else self.speed
         try:
             kmh = np.atleast_1d(np.asarray(given, dtype=float))
         except (TypeError, ValueError):
-            name = "speed_kmh" if self.speed_kmh is not None else "speed"
             raise InputError([(name, f"must be numbers, got {given!r}")]) from None
         if self.speed_kmh is None:
             kmh = kmh * 3.6
+        if kmh.ndim != 1 or kmh.size == 0:
+            raise InputError([(name, f"must be a non-empty list of speeds, got shape "
+                                     f"{kmh.shape}")])
+        for v in kmh:
+            check_speed(float(v) / 3.6, name)
+        kmh = np.asarray(kmh).view(_Resolved)
         object.__setattr__(self, "speed_kmh", kmh)
-        object.__setattr__(self, "speed", kmh / 3.6)
+        object.__setattr__(self, "speed", (np.asarray(kmh) / 3.6).view(_Resolved))
         n_speed = int(np.size(self.speed_kmh))
         n = n_speed * self.n_designs
         n_x = max(int(np.size(self.x)), 1)

@@ -212,7 +212,8 @@ def _add_common_options(cmd: click.Command) -> None:
 
 
 #: The API's argument names and the options that set them, for messages.
-_OPTION_OF = {"x": "--x", "speed": "--speed-kmh", "seed": "--seed", "bounds": "--bounds",
+_OPTION_OF = {"x": "--x", "speed": "--speed-kmh", "speed_kmh": "--speed-kmh", "seed": "--seed",
+              "bounds": "--bounds",
               "target": "--target", "length": "--length-m", "spacing": "--spacing-m",
               "criterion": "--criterion", "weights": "--weights", "objective": "--objective",
               "sperling_form": "--sperling-form", "tracks": "--tracks",

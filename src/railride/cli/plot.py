@@ -64,6 +64,9 @@ def plot(cube: Path, variable: str, x: float | None, fixes: tuple[str, ...],
                 raise InputError([("--fix", f"must be NAME=VALUE with NAME one of "
                                             f"{', '.join(d for d in dims if d != 'x_m')}, "
                                             f"got {text!r}")])
+            if name in chosen:
+                raise InputError([("--fix", f"{name} is fixed twice, got {text!r} after "
+                                            f"{name}={chosen[name]:g}")])
             try:
                 chosen[name] = float(value)
             except ValueError:
