@@ -114,3 +114,13 @@ def test_speed_is_a_number_and_a_running_speed() -> None:
             railride.rms(v, bad, [0.0])
     with pytest.raises(InputError, match="at least 5 km/h"):
         railride.rms(v, x=[0.0], speed_kmh=1e-6)
+
+
+def test_optimal_damping_takes_speed_kmh() -> None:
+    v = railride.paper_vehicle()
+    a = railride.optimal_damping(v, 180 / 3.6, "above-bogie", band_sensitivity=False)
+    b = railride.optimal_damping(v, target="above-bogie", speed_kmh=180.0,
+                                 band_sensitivity=False)
+    assert b.damping_ratio == pytest.approx(a.damping_ratio, rel=1e-12)
+    with pytest.raises(InputError, match="give the target"):
+        railride.optimal_damping(v, speed_kmh=180.0)

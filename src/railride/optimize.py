@@ -188,9 +188,10 @@ def _check_bounds(bounds: tuple[float, float], xtol: float = 1e-5) -> tuple[floa
 
 def optimal_damping(
     vehicle: Vehicle,
-    speed: float,
-    target: Target | str,
+    speed: float | None = None,
+    target: Target | str | None = None,
     *,
+    speed_kmh: float | None = None,
     band: Band = DEFAULT_BAND,
     track: TrackSpectrum | None = None,
     filtering: str | bool = "geometric",
@@ -212,7 +213,9 @@ def optimal_damping(
     speed : float
         [m/s].
     target : Target or str
-        ``"primary"``, ``"centre"``, ``"above-bogie"`` or ``"x=X"``.
+        ``"primary"``, ``"centre"``, ``"above-bogie"`` or ``"x=X"``; required.
+    speed_kmh : float, optional
+        The speed in km/h instead of ``speed`` (:func:`railride.errors.resolve_speed`).
     band : Band
         Default :data:`railride.spectra.DEFAULT_BAND` (0.4-80 Hz).
     track : TrackSpectrum, optional
@@ -251,7 +254,11 @@ def optimal_damping(
     True
     """
     from .comfort.vehicle import criterion as get_criterion
+    from .errors import resolve_speed
 
+    speed = resolve_speed(speed, speed_kmh)
+    if target is None:
+        raise InputError([("target", "give the target: primary, centre, above-bogie or x=X")])
     crit = get_criterion(criterion, wb=wb, sperling_form=sperling_form)
     track = paper_track() if track is None else track
     result = _optimum(vehicle, speed, target, band.limits(speed, track), track, filtering,
