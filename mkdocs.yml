@@ -82,6 +82,7 @@ nav:
       - simulation.md
       - flexible.md
       - design.md
+      - control.md
       - reliability.md
       - performance.md
       - json.md

@@ -359,13 +359,14 @@ def _delay_factors(delays: NDArray[np.float64], order: int,
                    omega: NDArray[np.float64]) -> NDArray[np.complex128]:
     """Frequency response of the Padé approximant of each delay, ``(n_f, n_axle)``."""
     out = np.ones((omega.size, delays.size), dtype=complex)
-    coef = _pade_coefficients(order)
+    roots = np.roots(_pade_coefficients(order)[::-1])  # of Q(z), z = s tau
     for j, tau in enumerate(delays):
         if tau == 0:
             continue
-        z = 1j * omega * tau
-        q = np.polynomial.polynomial.polyval(z, coef)
-        out[:, j] = np.polynomial.polynomial.polyval(-z, coef) / q
+        # Q(-z) / Q(z) = prod (-z - r) / (z - r): the product form of the realisation (the
+        # polynomials themselves lose 1e-7 at order 48)
+        z = 1j * omega[:, None] * tau
+        out[:, j] = np.prod((-z - roots[None, :]) / (z - roots[None, :]), axis=1)
     return out
 
 
