@@ -1230,9 +1230,16 @@ class _Store:
         """Save block ``i`` under a unique temporary name, then rename it into place."""
         name = f"{self.key}-b{self.block}-{i}.npz"
         tmp = self.parts / _tmp_name(name)
+        import io
+
+        # the archive is built in memory first: an interrupt inside np.savez then leaves
+        # an unfinished archive on a buffer, not on a file closed under it (whose
+        # ZipFile would complain on stderr when collected at exit)
+        buf = io.BytesIO()
+        np.savez(buf, **r)  # type: ignore[arg-type]
         try:
             with open(tmp, "xb") as fh:
-                np.savez(fh, **r)  # type: ignore[arg-type]
+                fh.write(buf.getbuffer())
             os.replace(tmp, self.parts / name)
         except OSError as err:
             raise RailrideError(f"cannot save a finished block of {self.out} in "
