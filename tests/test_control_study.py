@@ -118,3 +118,12 @@ def test_study_command_refuses_bad_input(args, needles, tmp_path):
                     "--f-max", "15", "--out", out, *args)
     assert_refused(result, *needles, exit_code=1)
     assert not out.exists()
+
+
+def test_a_negative_lag_is_refused_in_ms(tmp_path) -> None:
+    from cli_helpers import invoke
+
+    r = invoke("study", "control", "--lag-ms", "-1", "--out", tmp_path / "out")
+    assert r.exit_code == 1
+    assert "--lag-ms: must be a finite number >= 0 [ms], got -1.0" in r.stderr
+    assert not (tmp_path / "out").exists()

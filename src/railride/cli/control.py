@@ -3,6 +3,7 @@ comparison of active and semi-active secondary suspensions with the passive opti
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -190,6 +191,8 @@ def study_control_command(vehicle: Path | None, speeds: tuple[float, ...], out: 
         _speed(value)
     band = _band(f_min, f_max, lambda_min, lambda_max)
     track = _track(track_a, track_b, track_name, track_file, track_params)
+    if not math.isfinite(lag_ms) or lag_ms < 0:
+        raise InputError([("--lag-ms", f"must be a finite number >= 0 [ms], got {lag_ms!r}")])
     names = {"comfort_weight": "--comfort-weight", "stroke_weight": "--stroke-weight",
              "force_weight": "--force-weight", "stroke_limit_ratio": "--stroke-limit-ratio",
              "semi_active_ratios": "--semi-zeta-min", "c_min": "--semi-zeta-min",
