@@ -123,6 +123,9 @@ nav:
       - Time domain:
           - reference/railride.profile.md
           - reference/railride.simulate.md
+      - Control:
+          - reference/railride.control.md
+          - reference/railride.control.statespace.md
       - Reproduction and output:
           - reference/railride.reproduction.md
           - reference/railride.paper_figures.md

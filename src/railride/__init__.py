@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 _LAZY = {
     "comfort": ("comfort", None),
     "simulate": ("simulate", None),  # the module: railride.simulate.simulate(...)
-    "statespace": ("control", "statespace"),
+    "statespace": ("control.statespace", "statespace"),
     "pareto_front": ("design", "pareto_front"),
     "robust_damping": ("design", "robust_damping"),
     "sobol_indices": ("design", "sobol_indices"),
