@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 VENV_MIN := .venv-min
 STAMP_MIN := $(VENV_MIN)/.installed
 
-.PHONY: install lock paper test test-min test-py sdist-check browser lint bench docs clean
+.PHONY: install bytecode lock paper test test-min test-py sdist-check browser lint bench docs clean
 
 install: $(STAMP)
 
@@ -16,7 +16,14 @@ $(STAMP): pyproject.toml constraints/locked.txt
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -c constraints/locked.txt -e ".[test,fast,docs,app]"
+	$(BIN)/python -m compileall -q src/railride
 	@touch $(STAMP)
+
+# railride's modules compiled to bytecode (__pycache__/), as pip does for an installed
+# package but not for an editable one: where PYTHONDONTWRITEBYTECODE is set, every command
+# would otherwise compile them anew (0.1-0.2 s of each start-up); stale files are redone
+bytecode: $(STAMP)
+	$(BIN)/python -m compileall -q src/railride
 
 # constraints/locked.txt anew from the newest versions that pyproject.toml allows
 lock:
@@ -28,7 +35,7 @@ lock:
 	  .venv-lock/bin/python -m pip freeze --exclude-editable | grep -v '^railride'; } > constraints/locked.txt
 	rm -rf .venv-lock
 
-paper: $(STAMP)
+paper: $(STAMP) bytecode
 	$(BIN)/railride paper --out out/paper
 
 lint: $(STAMP)
@@ -93,7 +100,7 @@ docs: $(STAMP)
 	rm -rf site
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
 
-bench: $(STAMP)
+bench: $(STAMP) bytecode
 	$(BIN)/python bench/bench_paper.py
 	$(BIN)/python bench/bench_figures.py
 	$(BIN)/python bench/bench_sweep.py

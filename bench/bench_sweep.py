@@ -66,7 +66,7 @@ rss_libs = peak_rss_mb()
 if mode == "memory":
     tracemalloc.start()
 t0 = time.perf_counter()
-run_sweep(spec, block=1000, workers=2)
+run_sweep(spec, workers=2)
 t = time.perf_counter() - t0
 peak = tracemalloc.get_traced_memory()[1] / 2**20 if mode == "memory" else None
 print(json.dumps({"seconds": t, "libraries_seconds": libs, "rss_libraries_mb": rss_libs,
@@ -121,8 +121,8 @@ def main() -> None:
     cold = [c["seconds"] for c, _ in runs]
     first = [f["seconds"] for _, f in runs]
     mem = fresh("memory")
-    ds = run_sweep(spec, block=1000, workers=2)
-    warm = _median(lambda: run_sweep(spec, block=1000, workers=2))
+    ds = run_sweep(spec, workers=2)
+    warm = _median(lambda: run_sweep(spec, workers=2))
     cube = ds.rms_m_s2.values.transpose(1, 2, 0, 3).reshape(spec.n_designs, n_v, -1)
     speeds = spec.speed_kmh / 3.6
     ctx = _context(spec, "general")

@@ -3,16 +3,17 @@
 Run with ``.venv/bin/python bench/bench_sweep_scaling.py [--no-plot] [--no-large]``.
 From a base cube (``BASE``: speeds x primary x secondary damping ratios x car body
 points), one dimension at a time takes the values of ``VARY``; each cube is timed with
-:func:`railride.sweep.run_sweep` in process (``out=None``, ``WORKERS`` threads, designs in
-blocks of ``BLOCK``) at the quadrature level :func:`railride.sweep.converged_level` gives
-for 1e-6 on the base cube (the same for every cube: the ranges of speeds and damping
-ratios do not change, only their number). "warm": the per-speed context (the quadrature
-weights) built beforehand, as in a repeated sweep over the same speeds; "cold": the
-context cache emptied before the run, so the weights are built inside the timing (each
-repetition is a cold run followed by a warm one). Every figure is the median of
-``REPEATS`` runs; the compiled kernel is loaded by a warm-up run first. Then the
-200 x 200 x 200 x 2 cube against the 100 x 100 x 100 x 2 cube, in turn, ``REPEATS``
-times, warm and cold (the issue's target: 200^3 in at most 8 times the 100^3 time).
+:func:`railride.sweep.run_sweep` in process (``out=None``, ``WORKERS`` threads, designs
+in the default blocks, :func:`railride.sweep.default_block`) at the quadrature level
+:func:`railride.sweep.converged_level` gives for 1e-6 on the base cube (the same for
+every cube: the ranges of speeds and damping ratios do not change, only their number).
+"warm": the per-speed context (the quadrature weights) built beforehand, as in a repeated
+sweep over the same speeds; "cold": the context cache emptied before the run, so the
+weights are built inside the timing (each repetition is a cold run followed by a warm
+one). Every figure is the median of ``REPEATS`` runs; the compiled kernel is loaded by a
+warm-up run first. Then the 200 x 200 x 200 x 2 cube against the 100 x 100 x 100 x 2
+cube, in turn, ``REPEATS`` times, warm and cold (the issue's target: 200^3 in at most 8
+times the 100^3 time).
 
 Prints one JSON object with every figure and the least-squares slopes of log(time)
 against log(size), over all sizes and over the largest three (where the fixed costs of a
@@ -33,7 +34,6 @@ import numpy as np
 
 REPEATS = 3
 WORKERS = 2
-BLOCK = 1000
 RTOL = 1e-6
 #: speeds, primary, secondary damping ratios, points
 BASE = (40, 40, 40, 2)
@@ -65,7 +65,7 @@ def _run(spec) -> float:
     from railride.sweep import run_sweep
 
     t0 = time.perf_counter()
-    run_sweep(spec, out=None, block=BLOCK, workers=WORKERS)
+    run_sweep(spec, out=None, workers=WORKERS)
     return time.perf_counter() - t0
 
 
@@ -141,7 +141,7 @@ def main() -> None:
     result: dict = {
         "base": list(BASE), "level": level, "rtol": RTOL,
         "nodes": int(_grid(base)[1].size), "converged_level_seconds": t_level,
-        "repeats": REPEATS, "statistic": "median", "workers": WORKERS, "block": BLOCK,
+        "repeats": REPEATS, "statistic": "median", "workers": WORKERS, "block": "default_block",
         "cores": os.cpu_count(), "load_average_start": list(os.getloadavg()),
         "date": datetime.date.today().isoformat(), "python": platform.python_version(),
         "numpy": np.__version__, "railride_version": railride.__version__, "vary": {},

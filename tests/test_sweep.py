@@ -6,6 +6,7 @@ import dataclasses
 import json
 import os
 import signal
+from collections.abc import Sequence
 
 import numpy as np
 import pytest
@@ -84,6 +85,33 @@ def test_chunked_equals_unchunked_and_threads_equal_serial(serial):
         np.testing.assert_allclose(ds.rms_m_s2.values, serial.rms_m_s2.values, rtol=SAME_RTOL)
         np.testing.assert_allclose(ds.bogie_pitch_rms_m_s2.values,
                                    serial.bogie_pitch_rms_m_s2.values, rtol=SAME_RTOL)
+
+
+@pytest.mark.parametrize(("n", "block"), [(1, 50), (100, 50), (400, 50), (401, 51),
+                                           (2000, 250), (4000, 500), (10**6, 500)])
+def test_default_block_is_an_eighth_of_the_designs_from_50_to_500(n, block):
+    from railride.sweep import default_block
+
+    assert default_block(n) == block
+
+
+def test_default_block_resumes_its_own_blocks(tmp_path, serial, monkeypatch):
+    """Without ``block`` the sweep is cut by default_block (blocks of 50: one for the 12
+    designs here) and resumed by the same rule."""
+    import railride.sweep as sweep_module
+
+    calls: list[Sequence[int]] = []
+    original = sweep_module.sweep_block
+    monkeypatch.setattr(sweep_module, "sweep_block",
+                        lambda spec, designs: calls.append(designs) or original(spec, designs))
+    out = tmp_path / "cube.nc"
+    ds = run_sweep(_spec(), out)
+    assert calls == [range(0, 12)]
+    np.testing.assert_allclose(ds.rms_m_s2.values, serial.rms_m_s2.values, rtol=SAME_RTOL)
+    calls.clear()
+    again = run_sweep(_spec(), out, resume=True)  # the finished file, nothing computed
+    assert calls == []
+    np.testing.assert_array_equal(again.rms_m_s2.values, ds.rms_m_s2.values)
 
 
 def test_file_layout_and_attributes(tmp_path, serial):

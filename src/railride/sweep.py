@@ -26,6 +26,7 @@ __all__ = [
     "SweepInterrupted",
     "SweepSpec",
     "SweepStoreWarning",
+    "default_block",
     "parse_range",
     "run_sweep",
     "sweep_block",
@@ -914,6 +915,30 @@ def converged_level(spec: SweepSpec, rtol: float = 1e-6, max_level: int = 5,
     return level
 
 
+#: Designs per block of :func:`run_sweep` by default: an eighth of the designs, from
+#: :data:`BLOCK_MIN` to :data:`BLOCK_MAX`.
+BLOCK_MIN, BLOCK_MAX = 50, 500
+
+
+def default_block(n_designs: int) -> int:
+    """Designs per block where :func:`run_sweep` is given none: an eighth of
+    ``n_designs``, at least :data:`BLOCK_MIN` and at most :data:`BLOCK_MAX`.
+
+    A block of a few hundred designs makes the matrix products large enough for BLAS to
+    run near its peak; the 100 x 100 x 100 cube at two points takes 2.5 times as long in
+    blocks of 50 as in blocks of 500, which in turn are as fast as blocks of 1000 and hold
+    20 MB less at the peak (docs/performance.md). Eight blocks at least keep every
+    thread busy on small sweeps. It depends on the number of designs alone, so that a
+    resumed sweep finds its blocks.
+
+    Examples
+    --------
+    >>> default_block(100), default_block(2000), default_block(10_000)
+    (50, 250, 500)
+    """
+    return min(BLOCK_MAX, max(BLOCK_MIN, -(-n_designs // 8)))
+
+
 def _blocks(n: int, size: int) -> list[range]:
     """The designs of each block: ranges (a list of Python ints would take 36 bytes per
     design, 36 MB for a million)."""
@@ -945,7 +970,7 @@ def run_sweep(
     spec: SweepSpec,
     out: str | Path | None = None,
     *,
-    block: int = 50,
+    block: int | None = None,
     workers: int | None = None,
     scheduler: str | None = None,
     resume: bool = False,
@@ -960,8 +985,9 @@ def run_sweep(
         netCDF file. While the sweep runs, ``out + ".lock"`` keeps a second sweep from
         writing the same file and finished blocks are kept in ``out + ".parts"``
         (``docs/reliability.md``).
-    block : int
-        Designs per block (memory ~ block x frequencies x outputs x 16 bytes x 20).
+    block : int, optional
+        Designs per block (the memory of the work grows with it); default
+        :func:`default_block`: an eighth of the designs, 50 to 500.
     workers : int, optional
         Local threads (default: one per core).
     scheduler : str, optional
@@ -995,6 +1021,7 @@ def run_sweep(
         the finished ones kept.
     """
     workers = (os.cpu_count() or 1) if workers is None else workers
+    block = default_block(spec.n_designs) if block is None else block
     if block < 1 or workers < 1:
         raise InputError([("block", f"block and workers must be >= 1, got {block}, {workers}")])
     check_filtering(spec.filtering)

@@ -423,8 +423,6 @@ def paper(out: Path, no_figures: bool, no_band_study: bool, as_json: bool) -> No
     # number while the numbers are computed, the others as their numbers arrive
     figures = None if no_figures else _PaperFigures.start(_make_out(out))
     try:
-        import numpy as np
-
         from ..reproduction import _reproduce, _write_data, band_study
 
         with _counted("paper: numbers") as progress:
@@ -444,8 +442,10 @@ def paper(out: Path, no_figures: bool, no_band_study: bool, as_json: bool) -> No
                 study = band_study(progress=progress)
         study_seconds = time.perf_counter() - t0
         files: list[Path] = []
+        written = _write_data(rep, out) if figures is not None else []
+        if not as_json:  # the tables while the figures are drawn
+            _paper_tables(rep, cmap, study, study_seconds)
         if figures is not None:
-            written = _write_data(rep, out)
             with _counted("paper: figures") as progress:
                 drawn = figures.wait(progress)
             ext_files += drawn.pop(comfort_png)
@@ -475,6 +475,18 @@ def paper(out: Path, no_figures: bool, no_band_study: bool, as_json: bool) -> No
         data["files"] = [str(p) for p in files]
         _emit(data)
         return
+    if files and not _quiet():
+        _console().print(f"wrote {len(files)} files to {out}/: "
+                         + ", ".join(p.name for p in files) + "; and to "
+                         f"{out}/extension/: " + ", ".join(p.name for p in ext_files),
+                         soft_wrap=True)
+
+
+def _paper_tables(rep: Any, cmap: Any, study: dict[str, Any], study_seconds: float) -> None:
+    """The tables of ``railride paper``: the published numbers beside the computed ones,
+    the band study (where ``study`` holds it) and the comfort map's summary."""
+    import numpy as np
+
     rows = [
         [r.quantity, r.published_text, r.computed_text, r.difference_text, r.verdict]
         for r in rep.rows
@@ -517,11 +529,6 @@ def paper(out: Path, no_figures: bool, no_band_study: bool, as_json: bool) -> No
          f"at {cmap.speed_kmh[i_max[0]]:g} km/h, x = {cmap.x[i_max[1]]:+.1f} m; "
          "more: railride comfort, railride study comfort-map, railride study flexible"],
     )
-    if files and not _quiet():
-        _console().print(f"wrote {len(files)} files to {out}/: "
-                         + ", ".join(p.name for p in files) + "; and to "
-                         f"{out}/extension/: " + ", ".join(p.name for p in ext_files),
-                         soft_wrap=True)
 
 
 def _plot_comfort_map(cmap: Any, path: Path) -> Path:
@@ -673,7 +680,7 @@ class _PaperFigures:
                 if self.results.empty():
                     if not self.process.is_alive() and self.results.empty():
                         break  # the workers have gone: what they left is drawn here
-                    self.process.join(0.02)
+                    self.process.join(0.005)  # a result within 5 ms
                     continue
                 i, paths = self.results.get()
                 # failed there: drawn again here, to raise its error
@@ -731,7 +738,7 @@ def _figure_worker(tasks: Any, results: Any, parent: int, others: int) -> None:
         import matplotlib
 
         matplotlib.use("Agg", force=False)
-        importlib.import_module("matplotlib.pyplot")
+        # not pyplot: the paper's figures are drawn on canvases of their own
         importlib.import_module("railride.paper_figures")
         ctx = multiprocessing.get_context("fork")
         for _ in range(others):

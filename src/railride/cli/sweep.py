@@ -51,7 +51,8 @@ from ._common import (
 @click.option("--resume", is_flag=True,
               help="Continue a killed sweep from its finished blocks (same --block); a "
               "finished FILE of the same sweep is read, not recomputed.")
-@click.option("--block", type=int, default=50, show_default=True, help="Designs per block.")
+@click.option("--block", type=int, default=None,
+              help="Designs per block [default: an eighth of the designs, 50 to 500].")
 @click.option("--rtol", type=float, default=1e-6, show_default=True,
               help="Convergence of the quadrature at the least damped design.")
 @json_option
@@ -60,7 +61,7 @@ def sweep(vehicle: Path | None, speeds: str, zp: str, zs: str, xs: tuple[float, 
           lambda_min: float | None, lambda_max: float | None, track_a: float | None,
           track_b: float | None, track_name: str, track_file: Path | None,
           track_params: tuple[str, ...], out: Path, workers: int | None, scheduler: str | None,
-          resume: bool, block: int, rtol: float, as_json: bool) -> None:
+          resume: bool, block: int | None, rtol: float, as_json: bool) -> None:
     """RMS (car body at each --x, bogie pitch) and comfort over a speed x zeta_primary x
     zeta_secondary cube; A:B:N means N values from A to B inclusive."""
     import numpy as np
@@ -74,7 +75,8 @@ def sweep(vehicle: Path | None, speeds: str, zp: str, zs: str, xs: tuple[float, 
     for name, arr, text in (("--zeta-primary", zpa, zp), ("--zeta-secondary", zsa, zs)):
         if np.any(arr <= 0):
             raise InputError([(name, f"damping ratios must be > 0, got {text!r}")])
-    for name, value in (("--workers", 1 if workers is None else workers), ("--block", block)):
+    for name, value in (("--workers", 1 if workers is None else workers),
+                        ("--block", 1 if block is None else block)):
         if value < 1:
             raise InputError([(name, f"must be >= 1, got {value!r}")])
     if not 0 < rtol <= 0.1:
