@@ -396,9 +396,10 @@ def test_interrupt_with_threads_cancels_queued_blocks(tmp_path, monkeypatch):
     _assert_same(resumed, run_sweep(spec, block=8, workers=1))
 
 
-#: The Ctrl-C cube: 91 x 91 designs at 40 speeds, about 11 s on 2 threads (166 blocks).
+#: The Ctrl-C cube: 91 x 91 designs at 40 speeds in 166 blocks of 50, about 11 s on 2
+#: threads (blocks smaller than the default, so that the sweep is stopped well inside).
 BIG = ["--speed-kmh", "40:240:40", "--zeta-primary", "0.1:0.55:91", "--zeta-secondary",
-       "0.05:0.5:91", "--x", "0", "--x", "9.6"]
+       "0.05:0.5:91", "--x", "0", "--x", "9.6", "--block", "50"]
 
 
 def test_ctrl_c_with_workers_exits_at_once_and_resume_gives_the_same_cube(tmp_path):
@@ -435,7 +436,7 @@ def test_ctrl_c_with_workers_exits_at_once_and_resume_gives_the_same_cube(tmp_pa
     # design (hence the same quadrature level and nodes)
     sub = tmp_path / "sub.nc"
     small = [*BIG[:2], "--zeta-primary", "0.1:0.55:10", "--zeta-secondary", "0.05:0.5:10",
-             *BIG[6:]]
+             *BIG[6:10]]
     r = subprocess.run([RAILRIDE, "sweep", *small, "--out", str(sub), "--json"],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
