@@ -10,12 +10,20 @@ STAMP_MIN := $(VENV_MIN)/.installed
 
 .PHONY: install bytecode lock paper test test-min test-py sdist-check browser lint bench docs clean
 
+# `$(INSTALL) VENV ARGS...`: pip's install ARGS into the venv VENV, done by uv (installed
+# into VENV from PyPI first), which takes seconds where pip takes minutes; by pip where uv
+# cannot be installed
+INSTALL = sh -c 'v=$$0; \
+  if "$$v/bin/python" -m pip install --quiet --disable-pip-version-check uv >/dev/null 2>&1; \
+  then exec "$$v/bin/python" -m uv pip install --quiet --python "$$v/bin/python" "$$@"; fi; \
+  "$$v/bin/python" -m pip install --quiet --upgrade pip && \
+  exec "$$v/bin/python" -m pip install --quiet "$$@"'
+
 install: $(STAMP)
 
 $(STAMP): pyproject.toml constraints/locked.txt
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -c constraints/locked.txt -e ".[test,fast,docs,app]"
+	$(INSTALL) $(VENV) -c constraints/locked.txt -e ".[test,fast,docs,app]"
 	$(BIN)/python -m compileall -q src/railride
 	@touch $(STAMP)
 
@@ -47,8 +55,7 @@ test: lint
 
 $(STAMP_MIN): pyproject.toml constraints/minimum.txt
 	@test -x $(VENV_MIN)/bin/python || $(PYTHON) -m venv $(VENV_MIN)
-	$(VENV_MIN)/bin/python -m pip install --quiet --upgrade pip
-	$(VENV_MIN)/bin/python -m pip install --quiet -c constraints/minimum.txt -e ".[test]"
+	$(INSTALL) $(VENV_MIN) -c constraints/minimum.txt -e ".[test]"
 	@touch $(STAMP_MIN)
 
 # the whole suite at the declared floors; deprecation warnings of the old versions are
@@ -76,8 +83,7 @@ test-py:
 	  test -x .venv-$$v/bin/python || "$$py" -m venv .venv-$$v || exit 1; \
 	  if [ ! -f .venv-$$v/.installed ] || [ pyproject.toml -nt .venv-$$v/.installed ] \
 	     || [ constraints/locked.txt -nt .venv-$$v/.installed ]; then \
-	    .venv-$$v/bin/python -m pip install --quiet --upgrade pip && \
-	    .venv-$$v/bin/python -m pip install --quiet -c constraints/locked.txt -e ".[test,fast]" \
+	    $(INSTALL) .venv-$$v -c constraints/locked.txt -e ".[test,fast]" \
 	    && touch .venv-$$v/.installed || exit 1; fi; \
 	  .venv-$$v/bin/python -m pytest -q -n 2 -p no:cacheprovider || exit 1; \
 	done

@@ -931,6 +931,16 @@ def default_block(n_designs: int) -> int:
     thread busy on small sweeps. It depends on the number of designs alone, so that a
     resumed sweep finds its blocks.
 
+    Parameters
+    ----------
+    n_designs : int
+        Designs of the sweep.
+
+    Returns
+    -------
+    int
+        Designs per block.
+
     Examples
     --------
     >>> default_block(100), default_block(2000), default_block(10_000)
