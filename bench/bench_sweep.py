@@ -9,7 +9,9 @@ and loaded the compiled kernel (a subprocess each): every per-sweep cost (the co
 weights, the eliminations, the threads, the dataset) is inside it. "first call" is the same
 run without those imports done beforehand; "warm" a repeated call in one process. Memory:
 the peak of the allocations made by the cube (``tracemalloc``, which sees numpy's) and the
-process's peak resident size. The peers run with one BLAS thread, as railride's workers
+process's peak resident size. The sweep runs in the default blocks
+(:func:`railride.sweep.default_block`); ``block`` compares cold runs in blocks of 50 (the
+default before), the default and 1000, in turn. The peers run with one BLAS thread, as railride's workers
 do; they are timed on a sample and extrapolated to the cube:
 
 * ``naive``: python-control, ``ss`` + ``frequency_response`` per design and speed on a
@@ -40,6 +42,7 @@ import sys, time, json, resource, tracemalloc, numpy as np, railride
 from railride.sweep import SweepSpec, parse_range, run_sweep
 n_p, n_s, n_v, level = (int(a) for a in sys.argv[1:5])
 mode = sys.argv[5]
+block = None if len(sys.argv) < 7 else int(sys.argv[6])
 v = railride.paper_vehicle()
 spec = SweepSpec(vehicle=v, speed_kmh=parse_range(f"40:240:{n_v}"),
                  zeta_primary=parse_range(f"0.05:1:{n_p}"),
@@ -66,7 +69,7 @@ rss_libs = peak_rss_mb()
 if mode == "memory":
     tracemalloc.start()
 t0 = time.perf_counter()
-run_sweep(spec, workers=2)
+run_sweep(spec, block=block, workers=2)
 t = time.perf_counter() - t0
 peak = tracemalloc.get_traced_memory()[1] / 2**20 if mode == "memory" else None
 print(json.dumps({"seconds": t, "libraries_seconds": libs, "rss_libraries_mb": rss_libs,
@@ -111,16 +114,27 @@ def main() -> None:
     t_level = time.perf_counter() - t0
     spec = _spec(n_p, n_s, n_v, level)
     v = spec.vehicle
-    def fresh(mode: str) -> dict:
+    def fresh(mode: str, *block: int) -> dict:
         return json.loads(subprocess.run(
-            [sys.executable, "-c", COLD, str(n_p), str(n_s), str(n_v), str(level), mode],
-            check=True, capture_output=True, text=True).stdout)
+            [sys.executable, "-c", COLD, str(n_p), str(n_s), str(n_v), str(level), mode,
+             *map(str, block)], check=True, capture_output=True, text=True).stdout)
 
     # in turn, so that a change of the machine's load touches both alike
     runs = [(fresh("cold"), fresh("first")) for _ in range(REPEATS)]
     cold = [c["seconds"] for c, _ in runs]
     first = [f["seconds"] for _, f in runs]
     mem = fresh("memory")
+    # block sizes, cold, in turn with each other: the old default, the default, 1000
+    from railride.sweep import default_block
+
+    sizes = (50, default_block(spec.n_designs), 1000)
+    by_block = [[fresh("cold", b) for b in sizes] for _ in range(REPEATS)]
+    blocks = {str(b): {"cold_seconds": statistics.median(r[k]["seconds"] for r in by_block),
+                       "process_rss_peak_mb": statistics.median(r[k]["rss_peak_mb"]
+                                                                for r in by_block),
+                       "time_against_the_default": statistics.median(
+                           r[k]["seconds"] / r[1]["seconds"] for r in by_block)}
+              for k, b in enumerate(sizes)}
     ds = run_sweep(spec, workers=2)
     warm = _median(lambda: run_sweep(spec, workers=2))
     cube = ds.rms_m_s2.values.transpose(1, 2, 0, 3).reshape(spec.n_designs, n_v, -1)
@@ -241,6 +255,7 @@ def main() -> None:
                           f["rss_peak_mb"] for _, f in runs),
                       "process_rss_after_imports": statistics.median(
                           c["rss_libraries_mb"] for c, _ in runs)},
+        "block": {"default": default_block(spec.n_designs), "cold_by_block": blocks},
         "peers_seconds_extrapolated": {k: {"cold": c, "warm": w_} for k, (c, w_, _) in
                                        peers.items()},
         "speedup": {k: {"cold": c / rr_cold, "warm": w_ / warm} for k, (c, w_, _) in
