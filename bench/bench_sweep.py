@@ -1,18 +1,18 @@
 """Benchmark: railride's sweep against three peers on the issue's cube, cold and warm.
 
 Run with ``make bench`` (or ``.venv/bin/python bench/bench_sweep.py [N_P N_S N_V]``; the
-default is the cube 100 speeds x 100 x 100 damping ratios x 2 points plus the bogie pitch,
-at the quadrature level that meets 1e-6). Prints one JSON object. Every figure is the
-median of ``REPEATS`` timings, the same for railride and the peers. railride's "cold" is
-the first ``run_sweep`` in a new interpreter that has imported railride, xarray and numba
-and loaded the compiled kernel (a subprocess each): every per-sweep cost (the context of
-weights, the eliminations, the threads, the dataset) is inside it. "first call" is the same
-run without those imports done beforehand; "warm" a repeated call in one process. Memory:
-the peak of the allocations made by the cube (``tracemalloc``, which sees numpy's) and the
-process's peak resident size. The sweep runs in the default blocks
+default is the cube 100 speeds x 100 x 100 damping ratios x 2 points plus the bogie
+pitch, at the quadrature level that meets 1e-6). Prints one JSON object. Every figure is
+the median of ``REPEATS`` timings, the same for railride and the peers. railride's "cold"
+is the first ``run_sweep`` in a new interpreter that has imported railride, xarray and
+numba and loaded the compiled kernel (a subprocess each): every per-sweep cost (the
+context of weights, the eliminations, the threads, the dataset) is inside it. "first
+call" is the same run without those imports done beforehand; "warm" a repeated call in
+one process. Memory: the peak of the allocations made by the cube (``tracemalloc``, which
+sees numpy's) and the process's peak resident size. The sweep runs in the default blocks
 (:func:`railride.sweep.default_block`); ``block`` compares cold runs in blocks of 50 (the
-default before), the default and 1000, in turn. The peers run with one BLAS thread, as railride's workers
-do; they are timed on a sample and extrapolated to the cube:
+default before), the default and 1000, in turn. The peers run with one BLAS thread, as
+railride's workers do; they are timed on a sample and extrapolated to the cube:
 
 * ``naive``: python-control, ``ss`` + ``frequency_response`` per design and speed on a
   2000-point uniform grid over that speed's band, the trapezoidal rule;
