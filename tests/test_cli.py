@@ -732,6 +732,23 @@ def test_cli_import_is_light():
     assert out.stdout.strip() == ""
 
 
+def test_refused_simulation_imports_no_scipy_signal(tmp_path):
+    """scipy.signal (about a second to import) is loaded by the time-domain integration
+    itself: a simulation refused for its size is answered without it."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from railride.cli import main\n"
+            "try:\n"
+            f"    main(['simulate', '--speed-kmh', '120', '--length-m', '1e9', '--out', "
+            f"{str(tmp_path / 'out')!r}])\n"
+            "except SystemExit as e:\n"
+            "    print(e.code, 'scipy.signal' in sys.modules)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.split() == ["1", "False"], out.stdout + out.stderr
+
+
 def test_cli_constants_agree_with_the_library():
     from railride.cli import _common
     from railride.response import FILTERING_MODES

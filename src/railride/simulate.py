@@ -31,8 +31,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import scipy.linalg
-import scipy.signal
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import (
@@ -275,6 +273,11 @@ def _modal_periodic_response(
 
     ``u`` has shape ``(n_in, n_t)`` and is one period of a periodic input.
     """
+    # here, not at the module's import: scipy.signal takes about a second to import, which a
+    # refused or a checked-only run must not pay
+    import scipy.linalg
+    import scipy.signal
+
     lam, vec = scipy.linalg.eig(a)
     if np.linalg.cond(vec) > 1e10:
         raise InputError(
