@@ -50,7 +50,7 @@ lint: $(STAMP)
 	$(BIN)/ruff check src tests bench
 	$(BIN)/mypy src
 
-test: lint
+test: lint bytecode
 	$(BIN)/python -m pytest -q -n 2
 
 $(STAMP_MIN): pyproject.toml constraints/minimum.txt
@@ -61,6 +61,7 @@ $(STAMP_MIN): pyproject.toml constraints/minimum.txt
 # the whole suite at the declared floors; deprecation warnings of the old versions are
 # theirs, not railride's
 test-min: $(STAMP_MIN)
+	$(VENV_MIN)/bin/python -m compileall -q src/railride
 	$(VENV_MIN)/bin/python -m pytest -q -n 2 -p no:cacheprovider -W ignore::DeprecationWarning
 
 # Debian's Chromium for the browser tests of railride app (Playwright drives it; no browser
@@ -85,6 +86,7 @@ test-py:
 	     || [ constraints/locked.txt -nt .venv-$$v/.installed ]; then \
 	    $(INSTALL) .venv-$$v -c constraints/locked.txt -e ".[test,fast]" \
 	    && touch .venv-$$v/.installed || exit 1; fi; \
+	  .venv-$$v/bin/python -m compileall -q src/railride || exit 1; \
 	  .venv-$$v/bin/python -m pytest -q -n 2 -p no:cacheprovider || exit 1; \
 	done
 
