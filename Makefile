@@ -109,6 +109,7 @@ docs: $(STAMP)
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
 
 bench: $(STAMP) bytecode
+	$(BIN)/python bench/bench_startup.py
 	$(BIN)/python bench/bench_paper.py
 	$(BIN)/python bench/bench_figures.py
 	$(BIN)/python bench/bench_sweep.py
