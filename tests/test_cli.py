@@ -749,6 +749,33 @@ def test_refused_simulation_imports_no_scipy_signal(tmp_path):
     assert out.stdout.split() == ["1", "False"], out.stdout + out.stderr
 
 
+def test_rms_command_imports_no_numpy_ma():
+    """One ``railride rms`` answers without ``numpy.ma`` (which ``np.unique`` imports at its
+    first call: a few hundredths of a second of the start-up)."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from railride.cli import main\n"
+            "try:\n"
+            "    main(['rms', '--speed-kmh', '120', '--x', '0', '--json'])\n"
+            "except SystemExit as e:\n"
+            "    print(e.code, 'numpy.ma' in sys.modules)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.split()[-2:] == ["0", "False"], out.stdout + out.stderr
+
+
+@pytest.mark.parametrize("values", [[], [3.0], [2, 2, 2], [5, 1, 3, 1, 5, 0],
+                                    [0.1, -0.0, 0.0, 1e-300, -1e300, 0.1]])
+def test_sorted_unique_is_np_unique(values):
+    from railride.response import _sorted_unique
+
+    rng = np.random.default_rng(len(values))
+    for x in (np.asarray(values), rng.integers(0, 5, 40), rng.normal(size=(6, 5)).round(1)):
+        np.testing.assert_array_equal(_sorted_unique(x), np.unique(x))
+        assert _sorted_unique(x).dtype == np.unique(x).dtype
+
+
 def test_cli_constants_agree_with_the_library():
     from railride.cli import _common
     from railride.response import FILTERING_MODES

@@ -112,6 +112,19 @@ def axle_inputs(
     return np.broadcast_to(pattern, (w.size, 4)).copy()
 
 
+def _sorted_unique(x: ArrayLike) -> NDArray[Any]:
+    """The distinct values of ``x`` in increasing order: ``np.unique(x)`` for arrays without
+    NaN, without the import of ``numpy.ma`` that ``np.unique`` makes at its first call (a
+    few hundredths of a second of each process's start-up)."""
+    s = np.sort(np.ravel(x))
+    if s.size < 2:
+        return s
+    keep = np.empty(s.size, dtype=bool)
+    keep[0] = True
+    np.not_equal(s[1:], s[:-1], out=keep[1:])
+    return s[keep]
+
+
 def _phase_factors(
     w: NDArray[np.float64], x: NDArray[np.float64], speed: float
 ) -> NDArray[np.complex128]:
@@ -701,7 +714,8 @@ def modal_transfer(
         return None
     if check is None:
         order = np.argsort(w)
-        check = order[np.unique(np.linspace(0, w.size - 1, _MODAL_CHECKS).round().astype(int))]
+        check = order[_sorted_unique(np.linspace(0, w.size - 1, _MODAL_CHECKS).round()
+                                     .astype(int))]
     t = evaluate_pole_residue(pr, w, out)
     deviation = _check_transfer(model, rows, w[check], t[:, check])
     if not deviation <= rtol:

@@ -75,6 +75,7 @@ from .response import (
     _eigen_one,
     _flat_matrices,
     _rows_at,
+    _sorted_unique,
     axle_inputs,
     axle_transfer_rows,
     check_filtering,
@@ -518,7 +519,7 @@ def panel_edges(
     if f_hi > f2:
         edges.append(np.arange(f2, f_hi + hmax, hmax))
     e = np.concatenate([*edges, np.asarray(breakpoints, dtype=float).ravel()])
-    e = np.unique(np.concatenate([[f_lo, f_hi], e[(e > f_lo) & (e < f_hi)]]))
+    e = _sorted_unique(np.concatenate([[f_lo, f_hi], e[(e > f_lo) & (e < f_hi)]]))
     # merge slivers left by the clipping into their neighbours
     keep = np.concatenate([[True], np.diff(e) > 1e-9 * max(f_hi, 1.0)])
     e = e[keep]
@@ -679,7 +680,7 @@ def _build_rule(f_lo: float, f_hi: float, level: int, speed: float,
     mags, which = np.unique(np.abs(x_a), return_inverse=True)
     pairs = [tuple(int(i) for i in np.argwhere(spacing == d)[0]) for d in keys]
     # the sub-nodes of all panels in one array, the panels taken by sub-interval count
-    counts = np.unique(n_sub)
+    counts = _sorted_unique(n_sub)
     groups = [np.nonzero(n_sub == q)[0] for q in counts]
     order = np.concatenate(groups)  # panel of each block of sub-nodes
     subs = [_sub_basis(int(q)) for q in counts]
@@ -838,7 +839,7 @@ def _plan(limits: tuple[float, float], levels: Sequence[int], speed: float,
                   for lv in key[2])
     starts = tuple(int(s) for s in np.cumsum([0] + [r.f.size for r in rules]))
     last = rules[-1].f.size
-    check = starts[-2] + np.unique(np.linspace(0, last - 1, 8).round().astype(np.intp))
+    check = starts[-2] + _sorted_unique(np.linspace(0, last - 1, 8).round().astype(np.intp))
     if len(rules) == 1:
         omega, sub_omega, sub_psd = rules[0].omega, rules[0].sub_omega, rules[0].sub_psd
         herm = rules[0].hermitian
