@@ -732,37 +732,27 @@ def test_cli_import_is_light():
     assert out.stdout.strip() == ""
 
 
-def test_refused_simulation_imports_no_scipy_signal(tmp_path):
-    """scipy.signal (about a second to import) is loaded by the time-domain integration
-    itself: a simulation refused for its size is answered without it."""
+@pytest.mark.parametrize(("argv", "module", "code"), [
+    # scipy.signal (about a second to import) is loaded by the time-domain integration
+    # itself: a simulation refused for its size is answered without it
+    (["simulate", "--speed-kmh", "120", "--length-m", "1e9", "--out", "@OUT@"],
+     "scipy.signal", 1),
+    # np.unique imports numpy.ma at its first call (a few hundredths of a second)
+    (["rms", "--speed-kmh", "120", "--x", "0", "--json"], "numpy.ma", 0),
+], ids=["refused-simulation-scipy-signal", "rms-numpy-ma"])
+def test_command_answers_without_a_heavy_module(tmp_path, argv, module, code):
     import subprocess
     import sys
 
-    code = ("import sys; from railride.cli import main\n"
-            "try:\n"
-            f"    main(['simulate', '--speed-kmh', '120', '--length-m', '1e9', '--out', "
-            f"{str(tmp_path / 'out')!r}])\n"
-            "except SystemExit as e:\n"
-            "    print(e.code, 'scipy.signal' in sys.modules)\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+    args = [a.replace("@OUT@", str(tmp_path / "out")) for a in argv]
+    script = ("import sys; from railride.cli import main\n"
+              "try:\n"
+              f"    main({args!r})\n"
+              "except SystemExit as e:\n"
+              f"    print(e.code, {module!r} in sys.modules)\n")
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          check=True)
-    assert out.stdout.split() == ["1", "False"], out.stdout + out.stderr
-
-
-def test_rms_command_imports_no_numpy_ma():
-    """One ``railride rms`` answers without ``numpy.ma`` (which ``np.unique`` imports at its
-    first call: a few hundredths of a second of the start-up)."""
-    import subprocess
-    import sys
-
-    code = ("import sys; from railride.cli import main\n"
-            "try:\n"
-            "    main(['rms', '--speed-kmh', '120', '--x', '0', '--json'])\n"
-            "except SystemExit as e:\n"
-            "    print(e.code, 'numpy.ma' in sys.modules)\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True)
-    assert out.stdout.split()[-2:] == ["0", "False"], out.stdout + out.stderr
+    assert out.stdout.split()[-2:] == [str(code), "False"], out.stdout + out.stderr
 
 
 @pytest.mark.parametrize("values", [[], [3.0], [2, 2, 2], [5, 1, 3, 1, 5, 0],
