@@ -925,11 +925,11 @@ def default_block(n_designs: int) -> int:
     ``n_designs``, at least :data:`BLOCK_MIN` and at most :data:`BLOCK_MAX`.
 
     A block of a few hundred designs makes the matrix products large enough for BLAS to
-    run near its peak; the 100 x 100 x 100 cube at two points takes 2.5 times as long in
-    blocks of 50 as in blocks of 500, which in turn are as fast as blocks of 1000 and hold
-    20 MB less at the peak (docs/performance.md). Eight blocks at least keep every
-    thread busy on small sweeps. It depends on the number of designs alone, so that a
-    resumed sweep finds its blocks.
+    run near its peak; the 100 x 100 x 100 cube at two points takes 2.5 to 2.7 times as
+    long in blocks of 50 as in blocks of 500, which in turn are as fast as blocks of 1000
+    and hold 20 MB less at the peak (docs/performance.md). From 400 designs up to 4000,
+    an eighth gives eight blocks, which keep the threads busy to the end. It depends on
+    the number of designs alone, so that a resumed sweep finds its blocks.
 
     Parameters
     ----------
