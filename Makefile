@@ -11,11 +11,12 @@ STAMP_MIN := $(VENV_MIN)/.installed
 .PHONY: install bytecode lock paper test test-min test-py sdist-check browser lint bench docs clean
 
 # `$(INSTALL) VENV ARGS...`: pip's install ARGS into the venv VENV, done by uv (installed
-# into VENV from PyPI first), which takes seconds where pip takes minutes; by pip where uv
-# cannot be installed
+# into VENV from PyPI first), which takes seconds where pip takes minutes, with the
+# packages compiled to bytecode as pip does; by pip where uv cannot be installed or fails
 INSTALL = sh -c 'v=$$0; \
   if "$$v/bin/python" -m pip install --quiet --disable-pip-version-check uv >/dev/null 2>&1; \
-  then exec "$$v/bin/python" -m uv pip install --quiet --python "$$v/bin/python" "$$@"; fi; \
+  then "$$v/bin/python" -m uv pip install --quiet --compile-bytecode \
+    --python "$$v/bin/python" "$$@" && exit 0; echo "uv failed: pip instead" >&2; fi; \
   "$$v/bin/python" -m pip install --quiet --upgrade pip && \
   exec "$$v/bin/python" -m pip install --quiet "$$@"'
 

@@ -737,7 +737,8 @@ def test_cli_import_is_light():
     # itself: a simulation refused for its size is answered without it
     (["simulate", "--speed-kmh", "120", "--length-m", "1e9", "--out", "@OUT@"],
      "scipy.signal", 1),
-    # np.unique imports numpy.ma at its first call (a few hundredths of a second)
+    # np.unique of NumPy 2.3 and later imports numpy.ma at its first call (a few
+    # hundredths of a second); older NumPy imports it with numpy itself
     (["rms", "--speed-kmh", "120", "--x", "0", "--json"], "numpy.ma", 0),
 ], ids=["refused-simulation-scipy-signal", "rms-numpy-ma"])
 def test_command_answers_without_a_heavy_module(tmp_path, argv, module, code):
@@ -745,13 +746,17 @@ def test_command_answers_without_a_heavy_module(tmp_path, argv, module, code):
     import sys
 
     args = [a.replace("@OUT@", str(tmp_path / "out")) for a in argv]
-    script = ("import sys; from railride.cli import main\n"
+    script = ("import sys, numpy; from railride.cli import main\n"
+              f"if {module!r} in sys.modules:\n"
+              "    print('with-numpy'); sys.exit()\n"
               "try:\n"
               f"    main({args!r})\n"
               "except SystemExit as e:\n"
               f"    print(e.code, {module!r} in sys.modules)\n")
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          check=True)
+    if out.stdout.strip() == "with-numpy":
+        pytest.skip(f"this NumPy imports {module} with itself")
     assert out.stdout.split()[-2:] == [str(code), "False"], out.stdout + out.stderr
 
 

@@ -95,23 +95,56 @@ def test_default_block_is_an_eighth_of_the_designs_from_50_to_500(n, block):
     assert default_block(n) == block
 
 
-def test_default_block_resumes_its_own_blocks(tmp_path, serial, monkeypatch):
-    """Without ``block`` the sweep is cut by default_block (blocks of 50: one for the 12
-    designs here) and resumed by the same rule."""
+@pytest.mark.parametrize(("nodes", "outputs", "block"), [
+    (608, 3, 334),  # 200 kB a design: 64 MiB / 200 640 B
+    (100, 2, 500),  # small: the eighth of the designs
+    (10**5, 20, 1),  # 220 MB a design: one at a time
+])
+def test_default_block_keeps_the_general_paths_work_within_the_budget(nodes, outputs, block):
+    from railride.sweep import _BYTES_PER_DESIGN_NODE_OUTPUT, BLOCK_BUDGET, default_block
+
+    got = default_block(10**4, nodes, outputs)
+    assert got == block
+    assert got == 1 or got * nodes * outputs * _BYTES_PER_DESIGN_NODE_OUTPUT <= BLOCK_BUDGET
+
+
+def test_resume_without_a_block_takes_the_block_of_the_parts(tmp_path, serial, monkeypatch):
+    """A sweep killed in blocks of 2 and resumed without ``block`` goes on in blocks of 2
+    (not the default): only the unfinished blocks are computed, with no warning."""
+    import warnings
+
+    import railride.sweep as sweep_module
+
+    out = tmp_path / "cube.nc"
+
+    def die(done: int, total: int) -> None:
+        if done == 2:
+            raise _Killed
+
+    with pytest.raises(_Killed):
+        run_sweep(_spec(), out, block=2, workers=1, progress=die)
+    calls: list[Sequence[int]] = []
+    original = sweep_module.sweep_block
+    monkeypatch.setattr(sweep_module, "sweep_block",
+                        lambda spec, designs: calls.append(designs) or original(spec, designs))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", sweep_module.SweepStoreWarning)
+        ds = run_sweep(_spec(), out, workers=1, resume=True)
+    assert sorted(c.start for c in calls) == [4, 6, 8, 10]  # 12 designs, blocks 0 and 1 kept
+    assert all(len(c) == 2 for c in calls)
+    np.testing.assert_allclose(ds.rms_m_s2.values, serial.rms_m_s2.values, rtol=SAME_RTOL)
+
+
+def test_default_block_sweep_equals_the_serial_cube(serial, monkeypatch):
     import railride.sweep as sweep_module
 
     calls: list[Sequence[int]] = []
     original = sweep_module.sweep_block
     monkeypatch.setattr(sweep_module, "sweep_block",
                         lambda spec, designs: calls.append(designs) or original(spec, designs))
-    out = tmp_path / "cube.nc"
-    ds = run_sweep(_spec(), out)
-    assert calls == [range(0, 12)]
+    ds = run_sweep(_spec())
+    assert calls == [range(0, 12)]  # 12 designs: one block of at most 50
     np.testing.assert_allclose(ds.rms_m_s2.values, serial.rms_m_s2.values, rtol=SAME_RTOL)
-    calls.clear()
-    again = run_sweep(_spec(), out, resume=True)  # the finished file, nothing computed
-    assert calls == []
-    np.testing.assert_array_equal(again.rms_m_s2.values, ds.rms_m_s2.values)
 
 
 def test_file_layout_and_attributes(tmp_path, serial):

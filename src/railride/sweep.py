@@ -916,25 +916,39 @@ def converged_level(spec: SweepSpec, rtol: float = 1e-6, max_level: int = 5,
 
 
 #: Designs per block of :func:`run_sweep` by default: an eighth of the designs, from
-#: :data:`BLOCK_MIN` to :data:`BLOCK_MAX`.
+#: :data:`BLOCK_MIN` to :data:`BLOCK_MAX`, and no more than :data:`BLOCK_BUDGET` allows.
 BLOCK_MIN, BLOCK_MAX = 50, 500
 
+#: The work memory [bytes] one default block may take on the general path (the one
+#: elimination per design of :func:`sweep_block`, whose arrays grow with the block; the
+#: path of the bogie symmetries needs a tenth of it).
+BLOCK_BUDGET = 64 * 2**20
 
-def default_block(n_designs: int) -> int:
+#: Work memory of the general path per design, node and output [bytes]: 97 MB for a
+#: block of 500 designs at 608 nodes and 3 outputs (``tracemalloc``, docs/performance.md).
+_BYTES_PER_DESIGN_NODE_OUTPUT = 110
+
+
+def default_block(n_designs: int, n_nodes: int = 0, n_outputs: int = 0) -> int:
     """Designs per block where :func:`run_sweep` is given none: an eighth of
-    ``n_designs``, at least :data:`BLOCK_MIN` and at most :data:`BLOCK_MAX`.
+    ``n_designs``, at least :data:`BLOCK_MIN` and at most :data:`BLOCK_MAX`, and fewer
+    where a block of the general path on ``n_nodes`` nodes with ``n_outputs`` outputs
+    would take more than :data:`BLOCK_BUDGET` of work memory.
 
     A block of a few hundred designs makes the matrix products large enough for BLAS to
-    run near its peak; the 100 x 100 x 100 cube at two points takes 2.5 to 2.7 times as
-    long in blocks of 50 as in blocks of 500, which in turn are as fast as blocks of 1000
-    and hold 20 MB less at the peak (docs/performance.md). From 400 designs up to 4000,
-    an eighth gives eight blocks, which keep the threads busy to the end. It depends on
-    the number of designs alone, so that a resumed sweep finds its blocks.
+    run near its peak: the 100 x 100 x 100 cube at two points takes about 2.5 times as
+    long in blocks of 50 as in blocks of 250 to 1000, which take the same time to within
+    about 10 % (docs/performance.md). From 400 designs on, an eighth gives eight blocks or
+    more. It depends on the sweep alone (not on the workers), so that a resumed sweep
+    finds its blocks.
 
     Parameters
     ----------
     n_designs : int
         Designs of the sweep.
+    n_nodes, n_outputs : int, optional
+        Frequency nodes and outputs (car body points and the bogie pitch) of the sweep;
+        0: no memory cap.
 
     Returns
     -------
@@ -945,8 +959,28 @@ def default_block(n_designs: int) -> int:
     --------
     >>> default_block(100), default_block(2000), default_block(10_000)
     (50, 250, 500)
+    >>> default_block(10_000, n_nodes=608, n_outputs=3)  # 200 kB of work per design
+    334
     """
-    return min(BLOCK_MAX, max(BLOCK_MIN, -(-n_designs // 8)))
+    block = min(BLOCK_MAX, max(BLOCK_MIN, -(-n_designs // 8)))
+    per_design = n_nodes * n_outputs * _BYTES_PER_DESIGN_NODE_OUTPUT
+    if per_design > 0:
+        block = min(block, max(1, BLOCK_BUDGET // per_design))
+    return block
+
+
+def _saved_block(out: Path, fingerprint: str) -> int | None:
+    """The block size of the parts of the sweep ``fingerprint`` kept in ``out.parts``
+    (what :func:`run_sweep` resumes with where it is given no block), or ``None``."""
+    try:
+        names = sorted(os.listdir(f"{out}.parts"))
+    except OSError:
+        return None
+    for name in names:
+        m = _PART.fullmatch(name)
+        if m is not None and m["key"] == fingerprint:
+            return int(m["block"])
+    return None
 
 
 def _blocks(n: int, size: int) -> list[range]:
@@ -996,8 +1030,9 @@ def run_sweep(
         writing the same file and finished blocks are kept in ``out + ".parts"``
         (``docs/reliability.md``).
     block : int, optional
-        Designs per block (the memory of the work grows with it); default
-        :func:`default_block`: an eighth of the designs, 50 to 500.
+        Designs per block (the memory of the work grows with it); default: with
+        ``resume``, the block size of the parts kept, else :func:`default_block` (an
+        eighth of the designs, 50 to 500, within :data:`BLOCK_BUDGET` of work memory).
     workers : int, optional
         Local threads (default: one per core).
     scheduler : str, optional
@@ -1031,11 +1066,14 @@ def run_sweep(
         the finished ones kept.
     """
     workers = (os.cpu_count() or 1) if workers is None else workers
-    block = default_block(spec.n_designs) if block is None else block
-    if block < 1 or workers < 1:
+    if (block is not None and block < 1) or workers < 1:
         raise InputError([("block", f"block and workers must be >= 1, got {block}, {workers}")])
     check_filtering(spec.filtering)
     _limits(spec)  # validates the band at every speed before any work
+    if block is None:  # the blocks of the parts being resumed, or the default
+        saved = (_saved_block(Path(out), spec.fingerprint())
+                 if resume and out is not None else None)
+        block = saved or default_block(spec.n_designs, _grid(spec)[1].size, spec.x.size + 1)
     chunks = _blocks(spec.n_designs, block)
     if out is not None and Path(out).is_dir():
         raise InputError([("out", f"is a directory, not a file name: {str(out)!r}")])
