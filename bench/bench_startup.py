@@ -6,7 +6,8 @@ which warms the file cache); the processor time of each run is the user and syst
 of the finished child (``resource.getrusage(RUSAGE_CHILDREN)``), and the wall time is
 taken around it. Prints one JSON object with the medians. ``--vs DIR`` times the ``src``
 directory of another tree as well, in turn with this one (``git worktree add /tmp/old
-HEAD~1``, then ``--vs /tmp/old/src``), and the ratios of the medians.
+HEAD~1``, ``make bytecode``'s ``compileall`` on its ``src``, then ``--vs /tmp/old/src``),
+and the ratios of the medians.
 
 The targets (docs/performance.md): at most 0.25 s of processor time for ``--help`` and
 0.4 s for the ``rms``. railride's modules are read from their bytecode (``make
@@ -52,15 +53,19 @@ def main() -> None:
     args = parser.parse_args()
     trees = {"this": str(Path(__file__).resolve().parents[1] / "src")}
     if args.vs:
-        trees["other"] = str(Path(args.vs).resolve())
+        other = Path(args.vs).resolve()
+        if not (other / "railride" / "__init__.py").is_file():
+            parser.error(f"--vs {args.vs}: no railride/__init__.py there (give the tree's src)")
+        trees["other"] = str(other)
     load_before = os.getloadavg()
     result: dict[str, object] = {}
     for name, argv in COMMANDS.items():
         times: dict[str, list[tuple[float, float]]] = {t: [] for t in trees}
         for src in trees.values():
             _run(src, argv)  # not counted: the file cache
-        for _ in range(args.runs):
-            for tree, src in trees.items():  # in turn, so that the load touches both alike
+        for k in range(args.runs):
+            # in turn, each first every other run, so that the load touches both alike
+            for tree, src in (list(trees.items())[::-1] if k % 2 else trees.items()):
                 times[tree].append(_run(src, argv))
         entry: dict[str, object] = {}
         for tree, runs in times.items():

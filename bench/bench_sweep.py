@@ -125,16 +125,21 @@ def main() -> None:
     first = [f["seconds"] for _, f in runs]
     mem = fresh("memory")
     # block sizes, cold, in turn with each other: the old default, the default, 1000
-    from railride.sweep import default_block
+    from railride.sweep import _grid, default_block
 
-    sizes = (50, default_block(spec.n_designs), 1000)
-    by_block = [[fresh("cold", b) for b in sizes] for _ in range(REPEATS)]
-    blocks = {str(b): {"cold_seconds": statistics.median(r[k]["seconds"] for r in by_block),
-                       "process_rss_peak_mb": statistics.median(r[k]["rss_peak_mb"]
-                                                                for r in by_block),
-                       "time_against_the_default": statistics.median(
-                           r[k]["seconds"] / r[1]["seconds"] for r in by_block)}
-              for k, b in enumerate(sizes)}
+    def ctx_nodes(spec) -> int:
+        return int(_grid(spec)[1].size)
+
+    default = default_block(spec.n_designs, ctx_nodes(spec), spec.x.size + 1)
+    sizes = {"50": 50, "default": default, "1000": 1000}
+    by_block = [[fresh("cold", b) for b in sizes.values()] for _ in range(REPEATS)]
+    blocks = {label: {"block": b,
+                      "cold_seconds": statistics.median(r[k]["seconds"] for r in by_block),
+                      "process_rss_peak_mb": statistics.median(r[k]["rss_peak_mb"]
+                                                               for r in by_block),
+                      "time_against_the_default": statistics.median(
+                          r[k]["seconds"] / r[1]["seconds"] for r in by_block)}
+              for k, (label, b) in enumerate(sizes.items())}
     ds = run_sweep(spec, workers=2)
     warm = _median(lambda: run_sweep(spec, workers=2))
     cube = ds.rms_m_s2.values.transpose(1, 2, 0, 3).reshape(spec.n_designs, n_v, -1)
@@ -255,7 +260,7 @@ def main() -> None:
                           f["rss_peak_mb"] for _, f in runs),
                       "process_rss_after_imports": statistics.median(
                           c["rss_libraries_mb"] for c, _ in runs)},
-        "block": {"default": default_block(spec.n_designs), "cold_by_block": blocks},
+        "block": {"default": default, "cold_by_block": blocks},
         "peers_seconds_extrapolated": {k: {"cold": c, "warm": w_} for k, (c, w_, _) in
                                        peers.items()},
         "speedup": {k: {"cold": c / rr_cold, "warm": w_ / warm} for k, (c, w_, _) in
