@@ -27,6 +27,7 @@ Results are recorded in docs/performance.md.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import statistics
@@ -140,6 +141,25 @@ def main() -> None:
                       "time_against_the_default": statistics.median(
                           r[k]["seconds"] / r[1]["seconds"] for r in by_block)}
               for k, (label, b) in enumerate(sizes.items())}
+    # one block's work memory (tracemalloc peak) and time, in this process, on the path of
+    # the bogie symmetries and on the general path (filtering "none"), as default_block's
+    # budget assumes (railride.sweep._BYTES_PER_DESIGN_NODE_OUTPUT)
+    import tracemalloc
+
+    from railride.sweep import sweep_block
+
+    one_block = {}
+    for path, filt in (("pairs", "geometric"), ("general", "none")):
+        s_ = dataclasses.replace(spec, filtering=filt)
+        sweep_block(s_, range(10))  # its contexts built
+        for b in (50, 500):
+            tracemalloc.start()
+            t0 = time.perf_counter()
+            sweep_block(s_, range(1000, 1000 + b))
+            one_block[f"{path}_{b}"] = {
+                "seconds": time.perf_counter() - t0,
+                "allocated_peak_mb": tracemalloc.get_traced_memory()[1] / 2**20}
+            tracemalloc.stop()
     ds = run_sweep(spec, workers=2)
     warm = _median(lambda: run_sweep(spec, workers=2))
     cube = ds.rms_m_s2.values.transpose(1, 2, 0, 3).reshape(spec.n_designs, n_v, -1)
@@ -260,7 +280,7 @@ def main() -> None:
                           f["rss_peak_mb"] for _, f in runs),
                       "process_rss_after_imports": statistics.median(
                           c["rss_libraries_mb"] for c, _ in runs)},
-        "block": {"default": default, "cold_by_block": blocks},
+        "block": {"default": default, "cold_by_block": blocks, "one_block": one_block},
         "peers_seconds_extrapolated": {k: {"cold": c, "warm": w_} for k, (c, w_, _) in
                                        peers.items()},
         "speedup": {k: {"cold": c / rr_cold, "warm": w_ / warm} for k, (c, w_, _) in
