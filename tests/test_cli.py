@@ -769,6 +769,29 @@ def test_sorted_unique_is_np_unique(values):
     for x in (np.asarray(values), rng.integers(0, 5, 40), rng.normal(size=(6, 5)).round(1)):
         np.testing.assert_array_equal(_sorted_unique(x), np.unique(x))
         assert _sorted_unique(x).dtype == np.unique(x).dtype
+        # the same element of a run of equal values kept: -0.0 or 0.0 as np.unique keeps
+        np.testing.assert_array_equal(np.signbit(_sorted_unique(x)), np.signbit(np.unique(x)))
+
+
+@pytest.mark.parametrize("given, expected", [(None, "4"), ("20", "20")],
+                         ids=["default", "user-value-kept"])
+def test_commands_set_the_blas_thread_timeout_before_numpy(given, expected):
+    """The command line sets OpenBLAS's spin of idle threads to its least before NumPy
+    loads (OpenBLAS reads it then), and keeps a value the user set."""
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_THREAD_TIMEOUT"}
+    if given is not None:
+        env["OPENBLAS_THREAD_TIMEOUT"] = given
+    script = ("import os, sys; from railride.cli import main\n"
+              "print(os.environ.get('OPENBLAS_THREAD_TIMEOUT'), 'numpy' in sys.modules)\n"
+              "import numpy\n"
+              "print(os.environ.get('OPENBLAS_THREAD_TIMEOUT'))\n")
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         env=env, check=True)
+    assert out.stdout.split() == [expected, "False", expected], out.stdout + out.stderr
 
 
 def test_cli_constants_agree_with_the_library():

@@ -16,7 +16,24 @@ from typing import Any
 __all__ = ["main"]
 
 
+#: OpenBLAS's idle threads spin for ``2**THREAD_TIMEOUT`` processor cycles before they
+#: sleep, after they start and after every call (``THREAD_TIMEOUT`` 28 by default,
+#: about a tenth of a second; OpenBLAS, ``driver/others/blas_server.c``, and its
+#: ``OPENBLAS_THREAD_TIMEOUT`` environment variable, read when the library loads).
+#: NumPy and SciPy each load an OpenBLAS, whose spinning threads cost every command
+#: 0.2-0.25 s of processor time at start-up on two cores, and take the processors from
+#: the drawing processes of ``railride paper`` and from the other work of a busy
+#: machine. The commands set it to 4 (2**4 cycles, OpenBLAS's least) unless it is set:
+#: their matrices are small, and where a product is large enough for threads to pay
+#: (a sweep's blocks), waking them costs microseconds against milliseconds.
+BLAS_THREAD_TIMEOUT = "4"
+
+
 def _main() -> Any:
+    import os
+
+    # before NumPy is loaded by a command (nothing above imports it)
+    os.environ.setdefault("OPENBLAS_THREAD_TIMEOUT", BLAS_THREAD_TIMEOUT)
     from . import app as _app  # noqa: F401  (each module registers its commands)
     from . import comfort as _comfort  # noqa: F401
     from . import control as _control  # noqa: F401
