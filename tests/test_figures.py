@@ -670,3 +670,29 @@ def test_band_label_from_text_equals_from_band(name: str | None) -> None:
         b = dataclasses.replace(band, name=name)
         assert band_label(str(b)) == band_label(b)
         assert band_label(b).count("(") == band_label(b).count(")")
+
+
+def test_drawing_process_import_draws_the_same_figure(tmp_path):
+    """plots._import_for_files (matplotlib imported without the artists' docstrings, in
+    the drawing processes of railride paper) draws a figure byte for byte as the usual
+    import does, and puts matplotlib.artist.kwdoc back."""
+    import subprocess
+    import sys
+
+    from railride import paper_figures
+
+    script = (
+        "import sys, matplotlib; matplotlib.use('Agg')\n"
+        "import matplotlib.artist as a; kwdoc = a.kwdoc\n"
+        "from railride import plots, paper_figures\n"
+        "plots._import_for_files()\n"
+        "assert a.kwdoc is kwdoc and 'matplotlib.figure' in sys.modules\n"
+        "from matplotlib.lines import Line2D\n"
+        "print(len(a.kwdoc(Line2D)) > 1000)\n"
+        f"paper_figures._filter_figure('bounce', __import__('pathlib').Path({str(tmp_path / 'a.png')!r}))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.split() == ["True"], out.stdout + out.stderr
+    paper_figures._filter_figure("bounce", tmp_path / "b.png")
+    assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()

@@ -377,6 +377,25 @@ def _write_png(rgba: NDArray[np.uint8], path: Path) -> None:
         fh.write(_png_chunk(b"IEND", b""))
 
 
+def _import_for_files() -> None:
+    """Import matplotlib's figure and Agg canvas for a process that only draws into files,
+    without the docstrings matplotlib writes for the ``set`` method of each artist class
+    as it defines the class (:func:`matplotlib.artist.kwdoc`: a table of every property
+    of the class, about a tenth of a second of the import on one processor), which such a
+    process never shows. The docstrings of classes defined later are written as usual."""
+    import matplotlib.artist as artist
+
+    kwdoc = getattr(artist, "kwdoc", None)
+    if callable(kwdoc):
+        artist.kwdoc = lambda cls: ""  # type: ignore[assignment]
+    try:
+        import matplotlib.backends.backend_agg  # noqa: F401
+        import matplotlib.figure  # noqa: F401
+    finally:
+        if callable(kwdoc):
+            artist.kwdoc = kwdoc
+
+
 def _warm_up() -> None:
     """Make this process ready to draw: a small figure in :data:`STYLE`, with mathtext,
     drawn and thrown away, so that the fonts are loaded and mathtext's parser is built

@@ -620,6 +620,7 @@ class _PaperFigures:
         importlib.import_module("railride.paper_figures")
         from .. import plots
 
+        plots._import_for_files()
         plots._warm_up()
         gc.collect()
         gc.freeze()
