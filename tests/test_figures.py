@@ -689,7 +689,8 @@ def test_drawing_process_import_draws_the_same_figure(tmp_path):
         "assert a.kwdoc is kwdoc and 'matplotlib.figure' in sys.modules\n"
         "from matplotlib.lines import Line2D\n"
         "print(len(a.kwdoc(Line2D)) > 1000)\n"
-        f"paper_figures._filter_figure('bounce', __import__('pathlib').Path({str(tmp_path / 'a.png')!r}))\n"
+        "from pathlib import Path\n"
+        f"paper_figures._filter_figure('bounce', Path({str(tmp_path / 'a.png')!r}))\n"
     )
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          check=True)

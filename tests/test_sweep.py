@@ -95,6 +95,19 @@ def test_default_block_is_an_eighth_of_the_designs_from_50_to_500(n, block):
     assert default_block(n) == block
 
 
+@pytest.mark.parametrize(("n", "workers", "block"), [
+    (4000, 2, 500), (4000, 4, 500), (4000, 5, 400), (4000, 16, 125), (400, 16, 50),
+    (10**6, 64, 500), (6400, 32, 100)])
+def test_default_block_gives_many_workers_two_blocks_each(n, workers, block):
+    """Above four workers, a 2 workers-th of the designs (from 50 to 500): 4000 designs on
+    16 workers in 32 blocks of 125, where an eighth would leave half of them idle."""
+    from railride.sweep import BLOCK_MIN, default_block
+
+    got = default_block(n, workers=workers)
+    assert got == block
+    assert -(-n // got) >= 2 * workers or got in (BLOCK_MIN, 500)
+
+
 @pytest.mark.parametrize(("nodes", "outputs", "block"), [
     (608, 3, 334),  # 200 kB a design: 64 MiB / 200 640 B
     (100, 2, 500),  # small: the eighth of the designs

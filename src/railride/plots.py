@@ -389,7 +389,7 @@ def _import_for_files() -> None:
     if callable(kwdoc):
         artist.kwdoc = lambda cls: ""  # type: ignore[assignment]
     try:
-        import matplotlib.backends.backend_agg  # noqa: F401
+        import matplotlib.backends.backend_agg
         import matplotlib.figure  # noqa: F401
     finally:
         if callable(kwdoc):

@@ -929,18 +929,21 @@ BLOCK_BUDGET = 64 * 2**20
 _BYTES_PER_DESIGN_NODE_OUTPUT = 110
 
 
-def default_block(n_designs: int, n_nodes: int = 0, n_outputs: int = 0) -> int:
+def default_block(n_designs: int, n_nodes: int = 0, n_outputs: int = 0,
+                  workers: int = 1) -> int:
     """Designs per block where :func:`run_sweep` is given none: an eighth of
-    ``n_designs``, at least :data:`BLOCK_MIN` and at most :data:`BLOCK_MAX`, and fewer
-    where a block of the general path on ``n_nodes`` nodes with ``n_outputs`` outputs
-    would take more than :data:`BLOCK_BUDGET` of work memory.
+    ``n_designs`` (a ``2 workers``-th where that is less), at least :data:`BLOCK_MIN` and
+    at most :data:`BLOCK_MAX`, and fewer where a block of the general path on ``n_nodes``
+    nodes with ``n_outputs`` outputs would take more than :data:`BLOCK_BUDGET` of work
+    memory.
 
     A block of a few hundred designs makes the matrix products large enough for BLAS to
     run near its peak: the 100 x 100 x 100 cube at two points takes about 2.5 times as
     long in blocks of 50 as in blocks of 250 to 1000, which take the same time to within
     about 10 % (docs/performance.md). From 400 designs on, an eighth gives eight blocks or
-    more. It depends on the sweep alone (not on the workers), so that a resumed sweep
-    finds its blocks.
+    more, and with more than four workers every worker two blocks or more as long as the
+    blocks are above :data:`BLOCK_MIN`. A resumed sweep takes the block size of the parts
+    it finds (:func:`run_sweep`), whatever the workers now.
 
     Parameters
     ----------
@@ -949,6 +952,8 @@ def default_block(n_designs: int, n_nodes: int = 0, n_outputs: int = 0) -> int:
     n_nodes, n_outputs : int, optional
         Frequency nodes and outputs (car body points and the bogie pitch) of the sweep;
         0: no memory cap.
+    workers : int, optional
+        Processes computing the blocks.
 
     Returns
     -------
@@ -961,8 +966,11 @@ def default_block(n_designs: int, n_nodes: int = 0, n_outputs: int = 0) -> int:
     (50, 250, 500)
     >>> default_block(10_000, n_nodes=608, n_outputs=3)  # 200 kB of work per design
     334
+    >>> default_block(4000, workers=2), default_block(4000, workers=16)
+    (500, 125)
     """
-    block = min(BLOCK_MAX, max(BLOCK_MIN, -(-n_designs // 8)))
+    parts = max(8, 2 * workers)
+    block = min(BLOCK_MAX, max(BLOCK_MIN, -(-n_designs // parts)))
     per_design = n_nodes * n_outputs * _BYTES_PER_DESIGN_NODE_OUTPUT
     if per_design > 0:
         block = min(block, max(1, BLOCK_BUDGET // per_design))
@@ -1032,7 +1040,8 @@ def run_sweep(
     block : int, optional
         Designs per block (the memory of the work grows with it); default: with
         ``resume``, the block size of the parts kept, else :func:`default_block` (an
-        eighth of the designs, 50 to 500, within :data:`BLOCK_BUDGET` of work memory).
+        eighth of the designs, or a ``2 workers``-th where that is less, 50 to 500,
+        within :data:`BLOCK_BUDGET` of work memory).
     workers : int, optional
         Local threads (default: one per core).
     scheduler : str, optional
@@ -1073,7 +1082,8 @@ def run_sweep(
     if block is None:  # the blocks of the parts being resumed, or the default
         saved = (_saved_block(Path(out), spec.fingerprint())
                  if resume and out is not None else None)
-        block = saved or default_block(spec.n_designs, _grid(spec)[1].size, spec.x.size + 1)
+        block = saved or default_block(spec.n_designs, _grid(spec)[1].size, spec.x.size + 1,
+                                       workers)
     chunks = _blocks(spec.n_designs, block)
     if out is not None and Path(out).is_dir():
         raise InputError([("out", f"is a directory, not a file name: {str(out)!r}")])

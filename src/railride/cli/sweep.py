@@ -52,7 +52,8 @@ from ._common import (
               help="Continue a killed sweep from its finished blocks (same --block); a "
               "finished FILE of the same sweep is read, not recomputed.")
 @click.option("--block", type=int, default=None,
-              help="Designs per block [default: an eighth of the designs, 50 to 500].")
+              help="Designs per block [default: an eighth of the designs (a 2 x workers-th "
+              "where less), 50 to 500].")
 @click.option("--rtol", type=float, default=1e-6, show_default=True,
               help="Convergence of the quadrature at the least damped design.")
 @json_option
