@@ -773,11 +773,13 @@ def test_sorted_unique_is_np_unique(values):
         np.testing.assert_array_equal(np.signbit(_sorted_unique(x)), np.signbit(np.unique(x)))
 
 
-@pytest.mark.parametrize("given, expected", [(None, "4"), ("20", "20")],
-                         ids=["default", "user-value-kept"])
-def test_commands_set_the_blas_thread_timeout_before_numpy(given, expected):
+@pytest.mark.parametrize("given, expected, numpy_first", [
+    (None, "4", False), ("20", "20", False), (None, "None", True)],
+    ids=["default", "user-value-kept", "numpy-loaded-first"])
+def test_commands_set_the_blas_thread_timeout_before_numpy(given, expected, numpy_first):
     """The command line sets OpenBLAS's spin of idle threads to its least before NumPy
-    loads (OpenBLAS reads it then), and keeps a value the user set."""
+    loads (OpenBLAS reads it then), keeps a value the user set, and leaves the
+    environment of a program that loaded NumPy before it alone."""
     import os
     import subprocess
     import sys
@@ -785,13 +787,15 @@ def test_commands_set_the_blas_thread_timeout_before_numpy(given, expected):
     env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_THREAD_TIMEOUT"}
     if given is not None:
         env["OPENBLAS_THREAD_TIMEOUT"] = given
-    script = ("import os, sys; from railride.cli import main\n"
+    script = ("import os, sys\n"
+              + ("import numpy\n" if numpy_first else "")
+              + "from railride.cli import main\n"
               "print(os.environ.get('OPENBLAS_THREAD_TIMEOUT'), 'numpy' in sys.modules)\n"
               "import numpy\n"
               "print(os.environ.get('OPENBLAS_THREAD_TIMEOUT'))\n")
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          env=env, check=True)
-    assert out.stdout.split() == [expected, "False", expected], out.stdout + out.stderr
+    assert out.stdout.split() == [expected, str(numpy_first), expected], out.stdout + out.stderr
 
 
 def test_cli_constants_agree_with_the_library():

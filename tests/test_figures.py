@@ -687,6 +687,9 @@ def test_drawing_process_import_draws_the_same_figure(tmp_path):
         "from railride import plots, paper_figures\n"
         "plots._import_for_files()\n"
         "assert a.kwdoc is kwdoc and 'matplotlib.figure' in sys.modules\n"
+        # imported without the property tables (a normal import lists agg_filter)
+        "from matplotlib.figure import Figure\n"
+        "assert 'agg_filter' not in Figure.set.__doc__, Figure.set.__doc__\n"
         "from matplotlib.lines import Line2D\n"
         "print(len(a.kwdoc(Line2D)) > 1000)\n"
         "from pathlib import Path\n"

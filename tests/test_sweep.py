@@ -97,7 +97,7 @@ def test_default_block_is_an_eighth_of_the_designs_from_50_to_500(n, block):
 
 @pytest.mark.parametrize(("n", "workers", "block"), [
     (4000, 2, 500), (4000, 4, 500), (4000, 5, 400), (4000, 16, 125), (400, 16, 50),
-    (10**6, 64, 500), (6400, 32, 100)])
+    (10**6, 64, 500), (6400, 32, 100), (2802, 28, 50), (5000, 6, 416)])
 def test_default_block_gives_many_workers_two_blocks_each(n, workers, block):
     """Above four workers, a 2 workers-th of the designs (from 50 to 500): 4000 designs on
     16 workers in 32 blocks of 125, where an eighth would leave half of them idle."""
@@ -105,7 +105,26 @@ def test_default_block_gives_many_workers_two_blocks_each(n, workers, block):
 
     got = default_block(n, workers=workers)
     assert got == block
-    assert -(-n // got) >= 2 * workers or got in (BLOCK_MIN, 500)
+    if workers > 4 and BLOCK_MIN < got < 500:
+        assert -(-n // got) >= 2 * workers
+
+
+@pytest.mark.parametrize(("scheduler", "expected"), [(None, 16), ("tcp://x", 1)])
+def test_run_sweep_sizes_its_default_blocks_for_its_workers(monkeypatch, scheduler, expected):
+    """run_sweep hands its local workers to default_block, and 1 with a scheduler (whose
+    workers are not this machine's cores)."""
+    import railride.sweep as sweep
+
+    seen = []
+
+    def spy(n, nodes=0, outputs=0, workers=1):
+        seen.append(workers)
+        raise RuntimeError("stop")  # the block size is all this test needs
+
+    monkeypatch.setattr(sweep, "default_block", spy)
+    with pytest.raises(RuntimeError, match="stop"):
+        run_sweep(_spec(), workers=16, scheduler=scheduler)
+    assert seen == [expected]
 
 
 @pytest.mark.parametrize(("nodes", "outputs", "block"), [

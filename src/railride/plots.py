@@ -382,7 +382,9 @@ def _import_for_files() -> None:
     without the docstrings matplotlib writes for the ``set`` method of each artist class
     as it defines the class (:func:`matplotlib.artist.kwdoc`: a table of every property
     of the class, about a tenth of a second of the import on one processor), which such a
-    process never shows. The docstrings of classes defined later are written as usual."""
+    process never shows (the property tables that matplotlib's docstring interpolation
+    asks for meanwhile are kept empty in that process too). Drawing is unchanged: the
+    same figure, byte for byte (tests/test_figures.py)."""
     import matplotlib.artist as artist
 
     kwdoc = getattr(artist, "kwdoc", None)

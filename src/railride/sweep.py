@@ -932,10 +932,10 @@ _BYTES_PER_DESIGN_NODE_OUTPUT = 110
 def default_block(n_designs: int, n_nodes: int = 0, n_outputs: int = 0,
                   workers: int = 1) -> int:
     """Designs per block where :func:`run_sweep` is given none: an eighth of
-    ``n_designs`` (a ``2 workers``-th where that is less), at least :data:`BLOCK_MIN` and
-    at most :data:`BLOCK_MAX`, and fewer where a block of the general path on ``n_nodes``
-    nodes with ``n_outputs`` outputs would take more than :data:`BLOCK_BUDGET` of work
-    memory.
+    ``n_designs`` (a ``2 workers``-th, rounded down, where that is less), at least
+    :data:`BLOCK_MIN` and at most :data:`BLOCK_MAX`, and fewer where a block of the
+    general path on ``n_nodes`` nodes with ``n_outputs`` outputs would take more than
+    :data:`BLOCK_BUDGET` of work memory.
 
     A block of a few hundred designs makes the matrix products large enough for BLAS to
     run near its peak: the 100 x 100 x 100 cube at two points takes about 2.5 times as
@@ -969,8 +969,10 @@ def default_block(n_designs: int, n_nodes: int = 0, n_outputs: int = 0,
     >>> default_block(4000, workers=2), default_block(4000, workers=16)
     (500, 125)
     """
-    parts = max(8, 2 * workers)
-    block = min(BLOCK_MAX, max(BLOCK_MIN, -(-n_designs // parts)))
+    block = -(-n_designs // 8)
+    if workers > 4:  # rounded down: 2 workers blocks or more
+        block = min(block, n_designs // (2 * workers))
+    block = min(BLOCK_MAX, max(BLOCK_MIN, block))
     per_design = n_nodes * n_outputs * _BYTES_PER_DESIGN_NODE_OUTPUT
     if per_design > 0:
         block = min(block, max(1, BLOCK_BUDGET // per_design))
@@ -1041,7 +1043,7 @@ def run_sweep(
         Designs per block (the memory of the work grows with it); default: with
         ``resume``, the block size of the parts kept, else :func:`default_block` (an
         eighth of the designs, or a ``2 workers``-th where that is less, 50 to 500,
-        within :data:`BLOCK_BUDGET` of work memory).
+        within :data:`BLOCK_BUDGET` of work memory; with ``scheduler``, an eighth).
     workers : int, optional
         Local threads (default: one per core).
     scheduler : str, optional
@@ -1082,8 +1084,9 @@ def run_sweep(
     if block is None:  # the blocks of the parts being resumed, or the default
         saved = (_saved_block(Path(out), spec.fingerprint())
                  if resume and out is not None else None)
+        # with a scheduler, the cluster's workers are not this machine's cores
         block = saved or default_block(spec.n_designs, _grid(spec)[1].size, spec.x.size + 1,
-                                       workers)
+                                       workers if scheduler is None else 1)
     chunks = _blocks(spec.n_designs, block)
     if out is not None and Path(out).is_dir():
         raise InputError([("out", f"is a directory, not a file name: {str(out)!r}")])

@@ -31,9 +31,13 @@ BLAS_THREAD_TIMEOUT = "4"
 
 def _main() -> Any:
     import os
+    import sys
 
-    # before NumPy is loaded by a command (nothing above imports it)
-    os.environ.setdefault("OPENBLAS_THREAD_TIMEOUT", BLAS_THREAD_TIMEOUT)
+    # before a command loads NumPy (nothing above imports it); where NumPy is loaded
+    # already (the command line called from a program), the program's environment, and
+    # that of its children, are left as they are
+    if "numpy" not in sys.modules:
+        os.environ.setdefault("OPENBLAS_THREAD_TIMEOUT", BLAS_THREAD_TIMEOUT)
     from . import app as _app  # noqa: F401  (each module registers its commands)
     from . import comfort as _comfort  # noqa: F401
     from . import control as _control  # noqa: F401
