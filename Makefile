@@ -110,6 +110,7 @@ docs: $(STAMP)
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
 
 bench: $(STAMP) bytecode
+	$(BIN)/python bench/bench_machine.py
 	$(BIN)/python bench/bench_startup.py
 	$(BIN)/python bench/bench_paper.py
 	$(BIN)/python bench/bench_figures.py
@@ -121,6 +122,7 @@ bench: $(STAMP) bytecode
 	$(BIN)/python bench/bench_studies.py
 	$(BIN)/python bench/bench_control.py
 	$(BIN)/python bench/bench_app.py
+	$(BIN)/python bench/bench_machine.py
 
 clean:
 	rm -rf out site .pytest_cache .mypy_cache .ruff_cache .venv-min .venv-3.*

@@ -9,7 +9,10 @@ numba and loaded the compiled kernel (a subprocess each): every per-sweep cost (
 context of weights, the eliminations, the threads, the dataset) is inside it. "first
 call" is the same run without those imports done beforehand; "warm" a repeated call in
 one process. Memory: the peak of the allocations made by the cube (``tracemalloc``, which
-sees numpy's) and the process's peak resident size. The sweep runs in the default blocks
+sees numpy's) and the process's peak resident size, with the part of the resident set
+after the imports that is pages of the libraries' files (``RssFile``: about 100 MB, 27 MB
+more where the kernel's file cache holds the whole of numba's LLVM library, as just after
+an installation). The sweep runs in the default blocks
 (:func:`railride.sweep.default_block`); ``block`` compares cold runs in blocks of 50 (the
 default before), the default and 1000, in turn. The peers run with one BLAS thread, as
 railride's workers do; they are timed on a sample and extrapolated to the cube:
@@ -66,7 +69,21 @@ def peak_rss_mb():
     except OSError:
         pass
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+def rss_split_mb():
+    # the resident set now, split into the process's own memory (RssAnon) and pages of
+    # files it maps (RssFile: the libraries' code, shared with every process that maps
+    # them; how many of them count depends on which pages the kernel's file cache holds)
+    out = {}
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith(("RssAnon:", "RssFile:")):
+                    out[line.split(":")[0]] = int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return out
 rss_libs = peak_rss_mb()
+split_libs = rss_split_mb()
 if mode == "memory":
     tracemalloc.start()
 t0 = time.perf_counter()
@@ -75,6 +92,7 @@ t = time.perf_counter() - t0
 peak = tracemalloc.get_traced_memory()[1] / 2**20 if mode == "memory" else None
 print(json.dumps({"seconds": t, "libraries_seconds": libs, "rss_libraries_mb": rss_libs,
                   "rss_peak_mb": peak_rss_mb(),
+                  "rss_split_libraries_mb": split_libs, "rss_split_end_mb": rss_split_mb(),
                   "allocated_peak_mb": peak}))
 """
 
@@ -279,7 +297,15 @@ def main() -> None:
                       "process_rss_peak_first_call": statistics.median(
                           f["rss_peak_mb"] for _, f in runs),
                       "process_rss_after_imports": statistics.median(
-                          c["rss_libraries_mb"] for c, _ in runs)},
+                          c["rss_libraries_mb"] for c, _ in runs),
+                      # of the resident set after the imports, the pages of mapped
+                      # files (the libraries' code), which vary with the file cache
+                      "process_rss_file_after_imports": statistics.median(
+                          c["rss_split_libraries_mb"].get("RssFile", float("nan"))
+                          for c, _ in runs),
+                      "process_rss_anon_after_imports": statistics.median(
+                          c["rss_split_libraries_mb"].get("RssAnon", float("nan"))
+                          for c, _ in runs)},
         "block": {"default": default, "cold_by_block": blocks, "one_block": one_block},
         "peers_seconds_extrapolated": {k: {"cold": c, "warm": w_} for k, (c, w_, _) in
                                        peers.items()},
