@@ -9,7 +9,9 @@ object:
   new process, with the import of the package (``*_cold_*``);
 * the whole ``railride paper`` command (a new process each run: start-up, numbers, band
   study, comfort map and all figures), and the same with ``--no-figures`` (the numbers
-  alone): wall and processor time of the process and its children, medians;
+  alone): wall and processor time of the process and its children, medians; and the
+  command under load (``paper_command_under_load``): in turn without and with one process
+  spinning on each processor beside it, 5 pairs;
 * each figure of ``railride paper`` (Figures 2-8 and the comfort map) drawn and saved in
   this process once matplotlib is imported: processor time, the least of three
   (``figure_cpu_seconds``), their sum, and the import of matplotlib and the figures'
@@ -77,6 +79,54 @@ def _command(repeat: int, *extra: str) -> tuple[list[float], list[float]]:
             r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
             cpus.append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
     return walls, cpus
+
+
+#: A process that keeps one processor busy: the other load of a shared machine.
+_SPIN = "while True:\n    pass"
+
+
+def _under_load(pairs: int) -> dict[str, float]:
+    """``railride paper`` in turn without and with one spinning process per processor
+    beside it, ``pairs`` times: medians of wall and processor time [s] of each, and the
+    median of the pairs' ratios of processor time (loaded / alone)."""
+    alone: list[tuple[float, float]] = []
+    loaded: list[tuple[float, float]] = []
+    with tempfile.TemporaryDirectory() as out:
+        cmd = [sys.executable, "-m", "railride.cli", "paper", "--out", out]
+        subprocess.run(cmd, check=True, capture_output=True)  # warm the file cache
+
+        def run() -> tuple[float, float]:
+            # the spinners are not yet reaped while this runs: RUSAGE_CHILDREN counts
+            # the command alone
+            r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            t0 = time.perf_counter()
+            subprocess.run(cmd, check=True, capture_output=True)
+            wall = time.perf_counter() - t0
+            r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            return wall, r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime
+
+        for _ in range(pairs):
+            alone.append(run())
+            spinners = [subprocess.Popen([sys.executable, "-c", _SPIN])
+                        for _ in range(os.cpu_count() or 1)]
+            try:
+                time.sleep(0.3)  # the spinners started
+                loaded.append(run())
+            finally:
+                for p in spinners:
+                    p.kill()
+                    p.wait()
+            time.sleep(0.3)
+    return {
+        "alone_wall_seconds_median": _median([w for w, _ in alone]),
+        "alone_cpu_seconds_median": _median([c for _, c in alone]),
+        "loaded_wall_seconds_median": _median([w for w, _ in loaded]),
+        "loaded_cpu_seconds_median": _median([c for _, c in loaded]),
+        "cpu_ratio_loaded_to_alone_median": _median(
+            [b[1] / a[1] for a, b in zip(alone, loaded, strict=True)]),
+        "pairs": pairs,
+        "spinning_processes": os.cpu_count() or 1,
+    }
 
 
 def _cold(repeat: int) -> dict[str, list[list[float]]]:
@@ -170,6 +220,7 @@ def _paper_rows(repeat: int) -> dict[str, object]:
         "figure_cpu_seconds": {k: round(v, 4) for k, v in figures.items()},
         "figures_cpu_seconds_sum": round(sum(figures.values()), 4),
         "import_figures_cpu_seconds_median": _median(_import_figures(3)),
+        "paper_command_under_load": _under_load(5),
     }
 
 
