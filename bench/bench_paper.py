@@ -64,21 +64,24 @@ def _timed(fn, repeat: int) -> tuple[list[float], list[float]]:
     return walls, cpus
 
 
+def _run_once(cmd: list[str]) -> tuple[float, float]:
+    """Wall and processor time [s] of ``cmd`` as a new process (processor time: the
+    command and the processes it starts, reaped meanwhile)."""
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, capture_output=True)
+    wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime
+
+
 def _command(repeat: int, *extra: str) -> tuple[list[float], list[float]]:
-    """Wall and processor times [s] of ``railride paper`` as a new process, each run
-    (processor time: the command and the processes it starts)."""
-    walls, cpus = [], []
+    """Wall and processor times [s] of ``railride paper`` as a new process, each run."""
     with tempfile.TemporaryDirectory() as out:
         cmd = [sys.executable, "-m", "railride.cli", "paper", "--out", out, *extra]
         subprocess.run(cmd, check=True, capture_output=True)  # warm the file cache
-        for _ in range(repeat):
-            r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-            t0 = time.perf_counter()
-            subprocess.run(cmd, check=True, capture_output=True)
-            walls.append(time.perf_counter() - t0)
-            r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-            cpus.append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
-    return walls, cpus
+        runs = [_run_once(cmd) for _ in range(repeat)]
+    return [w for w, _ in runs], [c for _, c in runs]
 
 
 #: A process that keeps one processor busy: the other load of a shared machine.
@@ -94,24 +97,14 @@ def _under_load(pairs: int) -> dict[str, float]:
     with tempfile.TemporaryDirectory() as out:
         cmd = [sys.executable, "-m", "railride.cli", "paper", "--out", out]
         subprocess.run(cmd, check=True, capture_output=True)  # warm the file cache
-
-        def run() -> tuple[float, float]:
-            # the spinners are not yet reaped while this runs: RUSAGE_CHILDREN counts
-            # the command alone
-            r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-            t0 = time.perf_counter()
-            subprocess.run(cmd, check=True, capture_output=True)
-            wall = time.perf_counter() - t0
-            r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-            return wall, r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime
-
         for _ in range(pairs):
-            alone.append(run())
+            alone.append(_run_once(cmd))
             spinners = [subprocess.Popen([sys.executable, "-c", _SPIN])
                         for _ in range(os.cpu_count() or 1)]
             try:
                 time.sleep(0.3)  # the spinners started
-                loaded.append(run())
+                # not reaped until killed below: the command's time alone is counted
+                loaded.append(_run_once(cmd))
             finally:
                 for p in spinners:
                     p.kill()
