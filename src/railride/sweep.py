@@ -953,7 +953,7 @@ def default_block(n_designs: int, n_nodes: int = 0, n_outputs: int = 0,
         Frequency nodes and outputs (car body points and the bogie pitch) of the sweep;
         0: no memory cap.
     workers : int, optional
-        Processes computing the blocks.
+        Workers computing the blocks (the local threads of :func:`run_sweep`).
 
     Returns
     -------
