@@ -2,8 +2,8 @@
 
 Run with ``make bench`` (first and last) or ``.venv/bin/python bench/bench_machine.py
 [--samples N]``. A fixed piece of work of the kind railride's commands spend their time
-on, a Python loop and numpy calls on small arrays (about 25 ms of processor time on the
-faster machines of docs/performance.md), is timed ``--samples`` times in this process,
+on, a Python loop and numpy calls on small arrays (21-24 ms of processor time on the
+machine of docs/performance.md when it runs fast), is timed ``--samples`` times in this process,
 0.1 s apart, in processor time. Prints one JSON object: the median, least, quartiles and
 largest, and the share of samples within 1.25 times the least.
 
