@@ -58,32 +58,28 @@ if mode != "first":  # the libraries and the compiled kernel loaded, no context 
     from railride.sweep import _pair_kernel
     _pair_kernel()
 libs = time.perf_counter() - t0
-def peak_rss_mb():
-    # VmHWM, the peak resident set of this process's own memory: ru_maxrss also counts
-    # the parent's resident set at the fork before the exec (Linux keeps it across exec)
-    try:
-        with open("/proc/self/status") as f:
-            for line in f:
-                if line.startswith("VmHWM:"):
-                    return int(line.split()[1]) / 1024
-    except OSError:
-        pass
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-def rss_split_mb():
-    # the resident set now, split into the process's own memory (RssAnon) and pages of
-    # files it maps (RssFile: the libraries' code, shared with every process that maps
-    # them; how many of them count depends on which pages the kernel's file cache holds)
+def status_mb(*keys):
+    # fields of /proc/self/status [MB]: VmHWM, the peak resident set of this process's
+    # own memory (ru_maxrss also counts the parent's resident set at the fork before the
+    # exec, which Linux keeps across it); RssAnon and RssFile, the resident set now split
+    # into the process's own memory and the pages of files it maps (the libraries' code,
+    # shared with every process that maps them; how many count depends on which pages
+    # the kernel's file cache holds)
     out = {}
     try:
         with open("/proc/self/status") as f:
             for line in f:
-                if line.startswith(("RssAnon:", "RssFile:")):
-                    out[line.split(":")[0]] = int(line.split()[1]) / 1024
+                key = line.split(":")[0]
+                if key in keys:
+                    out[key] = int(line.split()[1]) / 1024
     except OSError:
         pass
     return out
+def peak_rss_mb():
+    return status_mb("VmHWM").get(
+        "VmHWM", resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
 rss_libs = peak_rss_mb()
-split_libs = rss_split_mb()
+split_libs = status_mb("RssAnon", "RssFile")
 if mode == "memory":
     tracemalloc.start()
 t0 = time.perf_counter()
@@ -92,7 +88,7 @@ t = time.perf_counter() - t0
 peak = tracemalloc.get_traced_memory()[1] / 2**20 if mode == "memory" else None
 print(json.dumps({"seconds": t, "libraries_seconds": libs, "rss_libraries_mb": rss_libs,
                   "rss_peak_mb": peak_rss_mb(),
-                  "rss_split_libraries_mb": split_libs, "rss_split_end_mb": rss_split_mb(),
+                  "rss_split_libraries_mb": split_libs,
                   "allocated_peak_mb": peak}))
 """
 
