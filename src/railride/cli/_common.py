@@ -580,8 +580,12 @@ def _table(
         t.add_row(*(escape(str(cell)) for cell in r))
     con = _console()
     natural = con.measure(t, options=con.options.update_width(10_000)).maximum
-    if len(columns) > 2 and natural > con.width:
-        # too wide to read without wrapping cells: one small table per row instead
+    if len(columns) <= 2 or natural <= con.width:
+        con.print(t)
+    elif (label := _label_wrapped(title, columns, rows, natural, con.width)) is not None:
+        con.print(label)
+    else:
+        # too wide to read without wrapping numbers: one small table per row instead
         con.print(escape(title), soft_wrap=True)
         for r in rows:
             v = Table(title=escape(f"{columns[0]}: {r[0]}"), title_justify="left",
@@ -591,10 +595,36 @@ def _table(
             for c, cell in zip(columns[1:], r[1:], strict=False):
                 v.add_row(escape(c), escape(str(cell)))
             con.print(v)
-    else:
-        con.print(t)
     for n in notes:
         con.print(f"note: {escape(n)}", soft_wrap=True)
+
+
+def _label_wrapped(title: str, columns: list[str], rows: list[list[str]], natural: int,
+                   width: int) -> Any:
+    """The table of :func:`_table` in ``width`` columns with only its first column (the
+    rows' names, text) wrapped at spaces, every other cell whole; ``None`` where that
+    first column would be narrower than :data:`LABEL_MIN` or break a word."""
+    from rich.markup import escape
+    from rich.table import Table
+
+    first = max(len(str(c)) for c in [columns[0], *(r[0] for r in rows)])
+    room = first - (natural - width)  # the first column's width in ``width`` columns
+    longest_word = max((len(w) for c in [columns[0], *(r[0] for r in rows)]
+                        for w in str(c).split()), default=0)
+    if room < max(LABEL_MIN, longest_word):
+        return None
+    t = Table(title=escape(title), title_justify="left")
+    t.add_column(escape(columns[0]), overflow="fold", max_width=room)
+    for c in columns[1:]:
+        t.add_column(escape(c), no_wrap=True)
+    for r in rows:
+        t.add_row(*(escape(str(cell)) for cell in r))
+    return t
+
+
+#: Narrowest first column [characters] of a table wrapped to fit (:func:`_table`); a table
+#: that needs a narrower one is printed one row at a time.
+LABEL_MIN = 24
 
 
 @click.group(cls=_Group)
