@@ -700,3 +700,39 @@ def test_drawing_process_import_draws_the_same_figure(tmp_path):
     assert out.stdout.split() == ["True"], out.stdout + out.stderr
     paper_figures._filter_figure("bounce", tmp_path / "b.png")
     assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
+
+
+def test_decade_labels_in_unicode_on_log_axes_of_many_decades(tmp_path):
+    """A logarithmic axis of more than DECADE_TICKS_ABOVE decades with matplotlib's own
+    labels is labelled 10⁻⁴ ... 10¹ (superscript digits, no mathtext), as the mathtext
+    labels it replaces read; a shorter one, another base and a formatter of the user's
+    are left alone."""
+    from matplotlib.ticker import FuncFormatter, LogFormatterSciNotation
+
+    fig, axes = plots.new_axes(2, 2, figsize=(8.0, 6.0), pyplot=False)
+    (many, few), (base2, own) = axes
+    many.semilogy([1.0, 2.0], [1e-4, 10.0])
+    many.set_ylim(1e-4, 10.0)
+    few.semilogy([1.0, 2.0], [0.1, 10.0])
+    base2.semilogy([1.0, 2.0], [1e-4, 10.0], base=2)
+    own.semilogy([1.0, 2.0], [1e-4, 10.0])
+    mine = FuncFormatter(lambda x, pos: f"{x:g}")
+    own.yaxis.set_major_formatter(mine)
+    plots.save(fig, tmp_path / "f.png")
+    labels = {t.get_text() for t in many.get_yticklabels() if t.get_visible()}
+    want = {"10\u207b\u2074", "10\u207b\u00b3", "10\u207b\u00b2", "10\u207b\u00b9",
+            "10\u2070", "10\u00b9"}
+    assert want <= labels and not any("$" in t for t in labels), labels
+    assert type(few.yaxis.get_major_formatter()) is LogFormatterSciNotation
+    assert type(base2.yaxis.get_major_formatter()) is LogFormatterSciNotation
+    assert own.yaxis.get_major_formatter() is mine
+    # the same label as matplotlib's for each decade, once mathtext is read: 10^e
+    fallback = LogFormatterSciNotation()
+    for e in range(-12, 13):
+        text = plots._decade_text(10.0**e, fallback=fallback)
+        digits = text[2:].translate(str.maketrans("\u207b\u2070\u00b9\u00b2\u00b3\u2074"
+                                                  "\u2075\u2076\u2077\u2078\u2079",
+                                                  "-0123456789"))
+        assert text[:2] == "10" and int(digits) == e, text
+    # not a decade: matplotlib's label
+    assert plots._decade_text(2e-3, fallback=fallback) == fallback(2e-3)

@@ -424,8 +424,12 @@ DECADE_TICKS_ABOVE = 3.0
 def _decade_ticks(fig: Figure) -> None:
     """Logarithmic axes of ``fig`` spanning more than :data:`DECADE_TICKS_ABOVE` decades
     lose their minor ticks: an unlabelled comb between gridded decades, and most of the
-    time a figure takes to draw."""
-    from matplotlib.ticker import LogLocator, NullLocator
+    time a figure takes to draw. Where such an axis has matplotlib's own labels of base
+    10, its decades are labelled in Unicode (``10⁻⁴``, :func:`_decade_text`) instead of
+    mathtext (``$\\mathdefault{10^{-4}}$``): the same label, without a mathtext layout for
+    each."""
+    import matplotlib
+    from matplotlib.ticker import FuncFormatter, LogFormatterSciNotation, LogLocator, NullLocator
 
     for ax in fig.get_axes():
         for axis, lim in ((ax.xaxis, ax.get_xlim()), (ax.yaxis, ax.get_ylim())):
@@ -434,6 +438,28 @@ def _decade_ticks(fig: Figure) -> None:
                     and math.log10(hi / lo) > DECADE_TICKS_ABOVE
                     and isinstance(axis.get_minor_locator(), LogLocator)):
                 axis.set_minor_locator(NullLocator())
+                major = axis.get_major_formatter()
+                if (type(major) is LogFormatterSciNotation and major._base == 10
+                        and not matplotlib.rcParams["text.usetex"]):
+                    axis.set_major_formatter(FuncFormatter(
+                        functools.partial(_decade_text, fallback=major)))
+
+
+#: Superscript digits and minus sign (Unicode's "Superscripts and Subscripts" and
+#: "Latin-1 Supplement" blocks).
+_SUPERSCRIPT = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075"
+                                            "\u2076\u2077\u2078\u2079")
+
+
+def _decade_text(x: float, pos: int | None = None, *, fallback: Any) -> str:
+    """The label of the tick at ``x`` of a logarithmic axis: ``10`` and the exponent in
+    superscript digits where ``x`` is a power of ten (to 1e-10 in the exponent, as
+    matplotlib's own labels take it), ``fallback(x, pos)`` otherwise."""
+    if x > 0 and math.isfinite(x):
+        e = math.log10(x)
+        if abs(e - round(e)) < 1e-10:
+            return "10" + str(round(e)).translate(_SUPERSCRIPT)
+    return str(fallback(x, pos))
 
 
 def _axes(ax: Axes | None, figsize: tuple[float, float] = (7.0, 4.2)) -> Axes:

@@ -675,13 +675,17 @@ class _PaperFigures:
 
         count()
         if self.process is not None:
+            from multiprocessing.connection import wait
+
             for _ in range(self.workers):
                 self.tasks.put(None)  # one stop for each drawing process
             while len(self.done) < len(self.jobs):
                 if self.results.empty():
                     if not self.process.is_alive() and self.results.empty():
                         break  # the workers have gone: what they left is drawn here
-                    self.process.join(0.005)  # a result within 5 ms
+                    # asleep until a result arrives or the first worker ends (the queue's
+                    # reading end, as concurrent.futures.ProcessPoolExecutor waits on it)
+                    wait([self.results._reader, self.process.sentinel])
                     continue
                 i, paths = self.results.get()
                 # failed there: drawn again here, to raise its error
