@@ -543,6 +543,33 @@ def test_paper_figures_drawn_in_other_processes_or_here(figure_processes, worker
     assert done[extra] == [out / "c.txt"]
 
 
+def _gc_job(path):
+    """Writes the state of the garbage collector of the process that runs it."""
+    import gc
+
+    return _figure_job(path, f"{gc.isenabled()} {gc.get_freeze_count() > 0}")
+
+
+def test_paper_figures_keep_shared_objects_out_of_the_collector(figure_processes):
+    """Before it forks the drawing processes the command's process freezes its objects out
+    of the garbage collector (a pass would copy every page they share) until stop(); the
+    drawing processes run with the collector off, their import frozen, and collect after
+    each figure."""
+    import gc
+
+    cls, out = figure_processes
+    assert gc.get_freeze_count() == 0
+    figures = cls(out, 3)
+    assert gc.get_freeze_count() > 0
+    jobs = [figures.submit(_gc_job, (out / f"gc{i}.txt",)) for i in range(4)]
+    done = figures.wait()
+    assert gc.get_freeze_count() > 0  # until stop()
+    figures.stop()
+    assert gc.get_freeze_count() == 0 and gc.isenabled()
+    for j in jobs:
+        assert done[j][0].read_text() == "False True"
+
+
 def test_paper_figures_error_raised_here(figure_processes):
     cls, out = figure_processes
     figures = cls(out, 2)

@@ -579,6 +579,7 @@ class _PaperFigures:
         self.done: dict[int, list[Path]] = {}
         self.process: Any = None
         self.workers = workers
+        self._frozen = False
         if workers > 1:
             import importlib
             import multiprocessing
@@ -597,6 +598,14 @@ class _PaperFigures:
             self.results: Any = ctx.SimpleQueue()
             sys.stdout.flush()
             sys.stderr.flush()
+            # the objects so far out of the garbage collector's passes, here and in the
+            # drawing processes, until stop(): a pass writes into every object it visits,
+            # which copies each page the processes share (the recipe of the gc module's
+            # documentation: gc.freeze() right before fork())
+            import gc
+
+            gc.freeze()
+            self._frozen = True
             self.process = ctx.Process(target=self._first_worker,
                                        args=(self.tasks, self.results, os.getpid(),
                                              workers - 1))
@@ -608,12 +617,16 @@ class _PaperFigures:
         loaded, mathtext's parser built: :func:`railride.plots._warm_up`) and the objects
         made so far frozen out of the garbage collector's passes, before
         :func:`_figure_worker` forks the others, which share all of it; then
-        :func:`_figure_worker`."""
+        :func:`_figure_worker`. The collector is off from the start (the import makes
+        objects that live as long as the process; its passes during the import were
+        about a tenth of the import's instructions): :func:`_figure_worker` collects
+        after each figure instead."""
         import gc
         import importlib
         import signal
 
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # the command's process handles ^C
+        gc.disable()
         import matplotlib
 
         matplotlib.use("Agg", force=False)
@@ -700,11 +713,17 @@ class _PaperFigures:
         return dict(self.done)
 
     def stop(self) -> None:
-        """End the drawing processes where :meth:`wait` has not (an error here)."""
+        """End the drawing processes where :meth:`wait` has not (an error here), and
+        give the objects frozen at the start back to the garbage collector."""
         if self.process is not None:
             self.process.terminate()  # the first worker ends the others first
             self.process.join()
             self.process = None
+        if self._frozen:
+            import gc
+
+            gc.unfreeze()
+            self._frozen = False
 
 
 def _run_figure(fn: Any, args: tuple[Any, ...]) -> list[Path]:
@@ -729,6 +748,7 @@ def _figure_worker(tasks: Any, results: Any, parent: int, others: int) -> None:
     workers, and end them when ended; every worker stops when its parent ``parent`` (a
     process id) has gone.
     """
+    import gc
     import os
     import queue
     import signal
@@ -774,6 +794,8 @@ def _figure_worker(tasks: Any, results: Any, parent: int, others: int) -> None:
         except Exception:  # drawn again by the command's process, which reports it
             paths = None
         results.put((i, paths))
+        if not gc.isenabled():  # the figure's cycles, with the collector off
+            gc.collect()
     for p in forked:
         p.join()
 
