@@ -439,7 +439,8 @@ def _decade_ticks(fig: Figure) -> None:
                     and isinstance(axis.get_minor_locator(), LogLocator)):
                 axis.set_minor_locator(NullLocator())
                 major = axis.get_major_formatter()
-                if (type(major) is LogFormatterSciNotation and major._base == 10
+                if (type(major) is LogFormatterSciNotation
+                        and getattr(axis.get_transform(), "base", None) == 10
                         and not matplotlib.rcParams["text.usetex"]):
                     axis.set_major_formatter(FuncFormatter(
                         functools.partial(_decade_text, fallback=major)))
