@@ -619,7 +619,7 @@ class _PaperFigures:
         :func:`_figure_worker` forks the others, which share all of it; then
         :func:`_figure_worker`. The collector is off from the start (the import makes
         objects that live as long as the process; its passes during the import were
-        about a tenth of the import's instructions): :func:`_figure_worker` collects
+        about 8 % of the import's instructions): :func:`_figure_worker` collects
         after each figure instead."""
         import gc
         import importlib
