@@ -454,8 +454,8 @@ _SUPERSCRIPT = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u207
 
 def _decade_text(x: float, pos: int | None = None, *, fallback: Any) -> str:
     """The label of the tick at ``x`` of a logarithmic axis: ``10`` and the exponent in
-    superscript digits where ``x`` is a power of ten (to 1e-10 in the exponent, as
-    matplotlib's own labels take it), ``fallback(x, pos)`` otherwise."""
+    superscript digits where ``x`` is a power of ten (to 1e-10 in the exponent),
+    ``fallback(x, pos)`` otherwise."""
     if x > 0 and math.isfinite(x):
         e = math.log10(x)
         if abs(e - round(e)) < 1e-10:

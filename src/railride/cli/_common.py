@@ -607,10 +607,9 @@ def _label_wrapped(title: str, columns: list[str], rows: list[list[str]], natura
     from rich.markup import escape
     from rich.table import Table
 
-    first = max(len(str(c)) for c in [columns[0], *(r[0] for r in rows)])
-    room = first - (natural - width)  # the first column's width in ``width`` columns
-    longest_word = max((len(w) for c in [columns[0], *(r[0] for r in rows)]
-                        for w in str(c).split()), default=0)
+    names = [str(c) for c in [columns[0], *(r[0] for r in rows)]]
+    room = max(map(len, names)) - (natural - width)  # its width in ``width`` columns
+    longest_word = max((len(w) for c in names for w in c.split()), default=0)
     if room < max(LABEL_MIN, longest_word):
         return None
     t = Table(title=escape(title), title_justify="left")
