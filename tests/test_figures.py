@@ -673,9 +673,11 @@ def test_band_label_from_text_equals_from_band(name: str | None) -> None:
 
 
 def test_drawing_process_import_draws_the_same_figure(tmp_path):
-    """plots._import_for_files (matplotlib imported without the artists' docstrings, in
-    the drawing processes of railride paper) draws a figure byte for byte as the usual
-    import does, and puts matplotlib.artist.kwdoc back."""
+    """plots._import_for_files (matplotlib imported without the artists' docstrings, the
+    3D projection or fontTools.agl, in the drawing processes of railride paper) draws a
+    figure byte for byte as the usual import does, puts matplotlib.artist.kwdoc back,
+    leaves no blocked module behind, and fontTools.agl loads at its first use with the
+    values of the module itself (Á is U+00C1 in the Adobe Glyph List)."""
     import subprocess
     import sys
 
@@ -694,6 +696,13 @@ def test_drawing_process_import_draws_the_same_figure(tmp_path):
         "print(len(a.kwdoc(Line2D)) > 1000)\n"
         "from pathlib import Path\n"
         f"paper_figures._filter_figure('bounce', Path({str(tmp_path / 'a.png')!r}))\n"
+        "assert 'mpl_toolkits.mplot3d' not in sys.modules\n"
+        "import fontTools, fontTools.agl as agl\n"
+        "assert type(agl).__name__ == '_LazyModule', type(agl)\n"
+        "assert agl.toUnicode('Aacute') == '\\u00c1'\n"
+        "assert type(sys.modules['fontTools.agl']).__name__ == 'module'\n"
+        "assert fontTools.agl is sys.modules['fontTools.agl']\n"
+        "assert fontTools.agl.AGL2UV['Aacute'] == 0xC1\n"
     )
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          check=True)

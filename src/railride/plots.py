@@ -59,6 +59,7 @@ __all__ = [
 import functools
 import math
 import re
+import types
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -378,24 +379,88 @@ def _write_png(rgba: NDArray[np.uint8], path: Path) -> None:
 
 
 def _import_for_files() -> None:
-    """Import matplotlib's figure and Agg canvas for a process that only draws into files,
-    without the docstrings matplotlib writes for the ``set`` method of each artist class
-    as it defines the class (:func:`matplotlib.artist.kwdoc`: a table of every property
-    of the class, about a tenth of a second of the import on one processor), which such a
-    process never shows (the property tables that matplotlib's docstring interpolation
-    asks for meanwhile are kept empty in that process too). Drawing is unchanged: the
-    same figure, byte for byte (tests/test_figures.py)."""
+    """Import matplotlib's figure and Agg canvas for a process that only draws railride's
+    figures into files, leaving out what such a process never uses:
+
+    * the docstrings matplotlib writes for the ``set`` method of each artist class as it
+      defines the class (:func:`matplotlib.artist.kwdoc`: a table of every property of the
+      class, about a tenth of a second of the import on one processor; the property
+      tables that matplotlib's docstring interpolation asks for meanwhile are kept empty
+      in that process too);
+    * the 3D projection (``mpl_toolkits.mplot3d``, which :mod:`matplotlib.projections`
+      imports where it can): not registered in that process;
+    * ``fontTools.agl`` (the Adobe Glyph List, imported by :mod:`matplotlib.dviread` and
+      read there for TeX's fonts only): a stand-in (:class:`_LazyModule`) loads it at the
+      first use of one of its names.
+
+    The two last are about 6 % of the instructions of the import and the warm-up
+    (docs/performance.md). Drawing is unchanged: the same figure, byte for byte
+    (tests/test_figures.py)."""
+    import sys
+    import warnings
+
     import matplotlib.artist as artist
 
     kwdoc = getattr(artist, "kwdoc", None)
     if callable(kwdoc):
         artist.kwdoc = lambda cls: ""  # type: ignore[assignment]
+    no_3d = "mpl_toolkits.mplot3d" not in sys.modules
+    if no_3d:
+        sys.modules["mpl_toolkits.mplot3d"] = None  # type: ignore[assignment]
+    if "fontTools.agl" not in sys.modules:
+        try:
+            _LazyModule.install("fontTools.agl")
+        except ImportError:  # no fontTools: matplotlib's import says so itself
+            pass
     try:
-        import matplotlib.backends.backend_agg
-        import matplotlib.figure  # noqa: F401
+        with warnings.catch_warnings():
+            # matplotlib.projections warns that it could not import the 3D projection
+            warnings.filterwarnings("ignore", message="Unable to import Axes3D")
+            import matplotlib.backends.backend_agg
+            import matplotlib.figure  # noqa: F401
     finally:
         if callable(kwdoc):
             artist.kwdoc = kwdoc
+        if no_3d and sys.modules.get("mpl_toolkits.mplot3d", 0) is None:
+            del sys.modules["mpl_toolkits.mplot3d"]
+
+
+class _LazyModule(types.ModuleType):
+    """A stand-in for the module ``name`` in :data:`sys.modules` (and on its package),
+    which imports the module at the first use of one of its names and hands it over
+    (:meth:`install`). Unlike :class:`importlib.util.LazyLoader`, it answers the import
+    machinery's questions (``__spec__``, ``__path__``) without loading: Python 3.11's
+    import reads ``__spec__`` of a module imported by name, which loads a LazyLoader's
+    module at once."""
+
+    @classmethod
+    def install(cls, name: str) -> _LazyModule:
+        """Put a stand-in for the module ``name`` (of a package) in its place."""
+        import importlib
+        import sys
+
+        parent, _, child = name.rpartition(".")
+        package = importlib.import_module(parent)
+        stand_in = cls(name)
+        sys.modules[name] = stand_in
+        setattr(package, child, stand_in)
+        return stand_in
+
+    def _load(self) -> types.ModuleType:
+        """The module itself, imported on the first call."""
+        import importlib
+        import sys
+
+        module = sys.modules.get(self.__name__)
+        if module is self or module is None:
+            sys.modules.pop(self.__name__, None)
+            module = importlib.import_module(self.__name__)  # sets the package's name too
+        return module
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("__") and name.endswith("__"):
+            raise AttributeError(name)  # the import machinery's questions
+        return getattr(self._load(), name)
 
 
 def _warm_up() -> None:
