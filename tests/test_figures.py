@@ -673,9 +673,9 @@ def test_band_label_from_text_equals_from_band(name: str | None) -> None:
 
 
 def test_drawing_process_import_draws_the_same_figure(tmp_path):
-    """plots._import_for_files (matplotlib imported without the artists' docstrings, the
-    3D projection or fontTools.agl, in the drawing processes of railride paper) draws a
-    figure byte for byte as the usual import does, puts matplotlib.artist.kwdoc back,
+    """plots._import_for_files (matplotlib imported without the signatures and docstrings
+    of the artists' set(), the 3D projection or fontTools.agl, in the drawing processes of
+    railride paper) draws two figures byte for byte as the usual import does, puts matplotlib.artist.kwdoc back,
     leaves no blocked module behind, and fontTools.agl loads at its first use with the
     values of the module itself (Á is U+00C1 in the Adobe Glyph List)."""
     import subprocess
@@ -686,16 +686,21 @@ def test_drawing_process_import_draws_the_same_figure(tmp_path):
     script = (
         "import sys, matplotlib; matplotlib.use('Agg')\n"
         "import matplotlib.artist as a; kwdoc = a.kwdoc\n"
+        "update = a.Artist._update_set_signature_and_docstring.__func__\n"
         "from railride import plots, paper_figures\n"
         "plots._import_for_files()\n"
         "assert a.kwdoc is kwdoc and 'matplotlib.figure' in sys.modules\n"
-        # imported without the property tables (a normal import lists agg_filter)
+        # imported without the property tables (a normal import lists agg_filter in the
+        # docstring and the signature of each artist's set())
         "from matplotlib.figure import Figure\n"
-        "assert 'agg_filter' not in Figure.set.__doc__, Figure.set.__doc__\n"
+        "assert 'agg_filter' not in (Figure.set.__doc__ or ''), Figure.set.__doc__\n"
+        "assert not hasattr(Figure.set, '__signature__')\n"
+        "assert a.Artist._update_set_signature_and_docstring.__func__ is update\n"
         "from matplotlib.lines import Line2D\n"
         "print(len(a.kwdoc(Line2D)) > 1000)\n"
         "from pathlib import Path\n"
         f"paper_figures._filter_figure('bounce', Path({str(tmp_path / 'a.png')!r}))\n"
+        f"paper_figures._figure4(Path({str(tmp_path / 'a4.png')!r}))\n"
         "assert 'mpl_toolkits.mplot3d' not in sys.modules\n"
         "import fontTools, fontTools.agl as agl\n"
         "assert type(agl).__name__ == '_LazyModule', type(agl)\n"
@@ -708,7 +713,9 @@ def test_drawing_process_import_draws_the_same_figure(tmp_path):
                          check=True)
     assert out.stdout.split() == ["True"], out.stdout + out.stderr
     paper_figures._filter_figure("bounce", tmp_path / "b.png")
+    paper_figures._figure4(tmp_path / "b4.png")
     assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
+    assert (tmp_path / "a4.png").read_bytes() == (tmp_path / "b4.png").read_bytes()
 
 
 def test_decade_labels_in_unicode_on_log_axes_of_many_decades(tmp_path):
