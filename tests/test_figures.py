@@ -675,9 +675,10 @@ def test_band_label_from_text_equals_from_band(name: str | None) -> None:
 def test_drawing_process_import_draws_the_same_figure(tmp_path):
     """plots._import_for_files (matplotlib imported without the signatures and docstrings
     of the artists' set(), the 3D projection or fontTools.agl, in the drawing processes of
-    railride paper) draws two figures byte for byte as the usual import does, puts matplotlib.artist.kwdoc back,
-    leaves no blocked module behind, and fontTools.agl loads at its first use with the
-    values of the module itself (Á is U+00C1 in the Adobe Glyph List)."""
+    railride paper) draws two figures byte for byte as the usual import does, puts
+    matplotlib's functions back, leaves no blocked module behind, and fontTools.agl loads
+    at its first use with the values of the module itself (Á is U+00C1 in the Adobe Glyph
+    List)."""
     import subprocess
     import sys
 
