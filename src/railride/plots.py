@@ -382,42 +382,43 @@ def _import_for_files() -> None:
     """Import matplotlib's figure and Agg canvas for a process that only draws railride's
     figures into files, leaving out what such a process never uses:
 
-    * the docstrings matplotlib writes for the ``set`` method of each artist class as it
-      defines the class (:func:`matplotlib.artist.kwdoc`: a table of every property of the
-      class, about a tenth of a second of the import on one processor; the property
-      tables that matplotlib's docstring interpolation asks for meanwhile are kept empty
-      in that process too);
+    * the docstring and the signature matplotlib writes for the ``set`` method of each
+      artist class as it defines the class (a table of every property of the class, by
+      :func:`matplotlib.artist.kwdoc`, and a parameter for each, by inspecting every
+      ``set_`` and ``get_`` method): only introspection reads them (``help``), not
+      ``set`` itself; the property tables that matplotlib's docstring interpolation asks
+      for meanwhile are kept empty in that process too;
     * the 3D projection (``mpl_toolkits.mplot3d``, which :mod:`matplotlib.projections`
       imports where it can): not registered in that process;
     * ``fontTools.agl`` (the Adobe Glyph List, imported by :mod:`matplotlib.dviread` and
       read there for TeX's fonts only): a stand-in (:class:`_LazyModule`) loads it at the
       first use of one of its names.
 
-    The two last are about 6 % of the instructions of the import and the warm-up
-    (docs/performance.md). Drawing is unchanged: the same figure, byte for byte
-    (tests/test_figures.py)."""
+    Without the signatures, the 3D projection and the glyph list, matplotlib's import
+    and the warm-up execute about a fifth fewer instructions (docs/performance.md).
+    Drawing is unchanged: the same figures, byte for byte (tests/test_figures.py)."""
     import sys
     import warnings
 
     import matplotlib.artist as artist
 
     kwdoc = getattr(artist, "kwdoc", None)
-    if callable(kwdoc):
-        artist.kwdoc = lambda cls: ""  # type: ignore[assignment]
-    # each artist class's set(): its signature and docstring left out, only marked
-    update = vars(artist.Artist).get("_update_set_signature_and_docstring")
-    if isinstance(update, classmethod):
-        artist.Artist._update_set_signature_and_docstring = classmethod(  # type: ignore[method-assign]
-            _mark_set_only)
+    # made for each artist class as matplotlib defines it: the signature and docstring of
+    # its set(); here only the mark that the class has its own (_mark_set_only)
+    update = vars(artist.Artist).get(_SET_UPDATE)
     no_3d = "mpl_toolkits.mplot3d" not in sys.modules
-    if no_3d:
-        sys.modules["mpl_toolkits.mplot3d"] = None  # type: ignore[assignment]
-    if "fontTools.agl" not in sys.modules:
-        try:
-            _LazyModule.install("fontTools.agl")
-        except ImportError:  # no fontTools: matplotlib's import says so itself
-            pass
     try:
+        if callable(kwdoc):
+            artist.kwdoc = lambda cls: ""  # type: ignore[assignment]
+        if isinstance(update, classmethod):
+            setattr(artist.Artist, _SET_UPDATE, classmethod(_mark_set_only))
+        if no_3d:
+            sys.modules["mpl_toolkits.mplot3d"] = None  # type: ignore[assignment]
+        if "fontTools.agl" not in sys.modules:
+            try:
+                _LazyModule.install("fontTools.agl")
+            except ImportError:  # no fontTools: matplotlib's import says so itself
+                pass
         with warnings.catch_warnings():
             # matplotlib.projections warns that it could not import the 3D projection
             warnings.filterwarnings("ignore", message="Unable to import Axes3D")
@@ -427,9 +428,13 @@ def _import_for_files() -> None:
         if callable(kwdoc):
             artist.kwdoc = kwdoc
         if isinstance(update, classmethod):
-            artist.Artist._update_set_signature_and_docstring = update  # type: ignore[method-assign]
+            setattr(artist.Artist, _SET_UPDATE, update)
         if no_3d and sys.modules.get("mpl_toolkits.mplot3d", 0) is None:
             del sys.modules["mpl_toolkits.mplot3d"]
+
+
+#: matplotlib's class method that makes an artist class's ``set()``, as the class is made.
+_SET_UPDATE = "_update_set_signature_and_docstring"
 
 
 def _mark_set_only(cls: type) -> None:
