@@ -702,7 +702,11 @@ def test_drawing_process_import_draws_the_same_figure(tmp_path):
         "from pathlib import Path\n"
         f"paper_figures._filter_figure('bounce', Path({str(tmp_path / 'a.png')!r}))\n"
         f"paper_figures._figure4(Path({str(tmp_path / 'a4.png')!r}))\n"
-        "assert 'mpl_toolkits.mplot3d' not in sys.modules\n"
+        # left out where matplotlib can do without it (3.8.0 cannot)
+        "import inspect, matplotlib.projections as pr\n"
+        "guarded = 'except Exception' in inspect.getsource(pr)\n"
+        "assert ('mpl_toolkits.mplot3d' in sys.modules) is not guarded\n"
+        "assert ('3d' in pr.get_projection_names()) is not guarded\n"
         "import fontTools, fontTools.agl as agl\n"
         "assert type(agl).__name__ == '_LazyModule', type(agl)\n"
         "assert agl.toUnicode('Aacute') == '\\u00c1'\n"

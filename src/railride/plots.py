@@ -389,7 +389,8 @@ def _import_for_files() -> None:
       ``set`` itself; the property tables that matplotlib's docstring interpolation asks
       for meanwhile are kept empty in that process too;
     * the 3D projection (``mpl_toolkits.mplot3d``, which :mod:`matplotlib.projections`
-      imports where it can): not registered in that process;
+      imports where it can): not registered in that process (where matplotlib needs
+      it, 3.8.0, it is imported);
     * ``fontTools.agl`` (the Adobe Glyph List, imported by :mod:`matplotlib.dviread` and
       read there for TeX's fonts only): a stand-in (:class:`_LazyModule`) loads it at the
       first use of one of its names.
@@ -406,31 +407,36 @@ def _import_for_files() -> None:
     # made for each artist class as matplotlib defines it: the signature and docstring of
     # its set(); here only the mark that the class has its own (_mark_set_only)
     update = vars(artist.Artist).get(_SET_UPDATE)
-    no_3d = "mpl_toolkits.mplot3d" not in sys.modules
+    no_3d = "matplotlib.projections" not in sys.modules
     try:
         if callable(kwdoc):
             artist.kwdoc = lambda cls: ""  # type: ignore[assignment]
         if isinstance(update, classmethod):
             setattr(artist.Artist, _SET_UPDATE, classmethod(_mark_set_only))
-        if no_3d:
-            sys.modules["mpl_toolkits.mplot3d"] = None  # type: ignore[assignment]
         if "fontTools.agl" not in sys.modules:
             try:
                 _LazyModule.install("fontTools.agl")
             except ImportError:  # no fontTools: matplotlib's import says so itself
                 pass
-        with warnings.catch_warnings():
-            # matplotlib.projections warns that it could not import the 3D projection
-            warnings.filterwarnings("ignore", message="Unable to import Axes3D")
-            import matplotlib.backends.backend_agg
-            import matplotlib.figure  # noqa: F401
+        if no_3d and "mpl_toolkits.mplot3d" not in sys.modules:
+            sys.modules["mpl_toolkits.mplot3d"] = None  # type: ignore[assignment]
+            try:
+                with warnings.catch_warnings():
+                    # it warns that it could not import the 3D projection
+                    warnings.filterwarnings("ignore", message="Unable to import Axes3D")
+                    import matplotlib.projections
+            except ImportError:
+                pass  # matplotlib 3.8.0 needs the 3D projection: imported below with it
+            finally:
+                if sys.modules.get("mpl_toolkits.mplot3d", 0) is None:
+                    del sys.modules["mpl_toolkits.mplot3d"]
+        import matplotlib.backends.backend_agg
+        import matplotlib.figure  # noqa: F401
     finally:
         if callable(kwdoc):
             artist.kwdoc = kwdoc
         if isinstance(update, classmethod):
             setattr(artist.Artist, _SET_UPDATE, update)
-        if no_3d and sys.modules.get("mpl_toolkits.mplot3d", 0) is None:
-            del sys.modules["mpl_toolkits.mplot3d"]
 
 
 #: matplotlib's class method that makes an artist class's ``set()``, as the class is made.
