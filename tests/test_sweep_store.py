@@ -547,6 +547,40 @@ def test_full_disk_patched_writer_keeps_the_old_file_and_the_blocks(tmp_path, se
     assert calls == []  # the blocks were kept
 
 
+@pytest.mark.skipif(not _netcdf_to_bytes(),
+                    reason="the in-memory route needs an xarray after 2025.6")
+def test_a_failed_write_lets_go_of_the_in_memory_file(tmp_path, monkeypatch):
+    """A write that fails (no space while writing, or too little before) lets go of
+    xarray's in-memory file at once: when the errors kept by the caller are collected,
+    nothing is printed (Python 3.13 printed a BufferError for each, of the BytesIO freed
+    before the view of it)."""
+    import gc
+    from collections import namedtuple
+
+    seen: list[str] = []
+    monkeypatch.setattr(sys, "unraisablehook", lambda u: seen.append(repr(u.exc_value)))
+    errors = []
+    with monkeypatch.context() as m:
+        m.setattr(sweep_module, "_write_all", _enospc_writer)
+        for i in range(2):
+            with pytest.raises(RailrideError, match="No space left on device") as info:
+                run_sweep(_spec(), tmp_path / f"cube{i}.nc", block=6)
+            errors.append(info)
+    # room for the sweep's blocks, then none for the file
+    usage = namedtuple("usage", "total used free")
+    free = iter([10**12])
+    monkeypatch.setattr(sweep_module.shutil, "disk_usage",
+                        lambda p: usage(10**12, 0, next(free, 10)))
+    with pytest.raises(RailrideError, match=r"free space .* 0\.0 KiB free.*kept in") as info:
+        run_sweep(_spec(), tmp_path / "cube2.nc", block=6)
+    errors.append(info)
+    cycle: list[object] = [errors]
+    cycle.append(cycle)
+    del errors, cycle, info
+    gc.collect()
+    assert seen == []
+
+
 @pytest.mark.parametrize("error", [OSError(errno.EIO, "Input/output error"),
                                    RuntimeError("HDF5 error")], ids=["OSError", "h5py"])
 def test_netcdf_encoding_errors_name_the_path(tmp_path, monkeypatch, error):

@@ -1442,6 +1442,17 @@ class _Store:
             data = None
         except (OSError, KeyError, RuntimeError) as err:
             raise RailrideError(f"cannot write {self.out}: {err}") from None
+        try:
+            self._write_file(ds, data)
+        finally:
+            _release(data)
+
+    def _write_file(self, ds: Any, data: Any) -> None:
+        """Write ``data`` (``ds`` serialised, or ``None`` where xarray cannot serialise it
+        in memory: ``ds`` written by xarray then) to a temporary name in the same
+        directory after checking the free space, sync it and rename it to ``out``."""
+        from .io import netcdf_encoding
+
         # the free space is checked first, so that HDF5 never meets a full disk
         self.check_space(len(data) if data is not None else int(1.2 * ds.nbytes) + 2**16)
         tmp = self.out.with_name(_tmp_name(self.out.name))
@@ -1480,9 +1491,23 @@ class _Store:
 
 
 def _write_all(fd: int, data: Any) -> None:
-    view = memoryview(data).cast("B")
-    while view:
-        view = view[os.write(fd, view):]
+    """Write all of ``data`` (bytes or a buffer) to the file descriptor ``fd``."""
+    with memoryview(data) as whole, whole.cast("B") as view:
+        done = 0
+        while done < len(view):
+            done += os.write(fd, view[done:])
+
+
+def _release(data: Any) -> None:
+    """Let go of ``data`` where it is a view of xarray's in-memory file (``to_netcdf``
+    gives one of its ``BytesIO``): at once, not when the collector frees the traceback
+    of an error that holds it, where Python 3.13 prints a ``BufferError`` of the
+    ``BytesIO`` freed first."""
+    if isinstance(data, memoryview):
+        try:
+            data.release()
+        except BufferError:  # a view of it still held elsewhere: freed with that
+            pass
 
 
 def _lock(path: Path, out: Path) -> int:
