@@ -399,7 +399,6 @@ def _import_for_files() -> None:
     and the warm-up execute about a fifth fewer instructions (docs/performance.md).
     Drawing is unchanged: the same figures, byte for byte (tests/test_figures.py)."""
     import sys
-    import warnings
 
     import matplotlib.artist as artist
 
@@ -407,7 +406,6 @@ def _import_for_files() -> None:
     # made for each artist class as matplotlib defines it: the signature and docstring of
     # its set(); here only the mark that the class has its own (_mark_set_only)
     update = vars(artist.Artist).get(_SET_UPDATE)
-    no_3d = "matplotlib.projections" not in sys.modules
     try:
         if callable(kwdoc):
             artist.kwdoc = lambda cls: ""  # type: ignore[assignment]
@@ -418,18 +416,7 @@ def _import_for_files() -> None:
                 _LazyModule.install("fontTools.agl")
             except ImportError:  # no fontTools: matplotlib's import says so itself
                 pass
-        if no_3d and "mpl_toolkits.mplot3d" not in sys.modules:
-            sys.modules["mpl_toolkits.mplot3d"] = None  # type: ignore[assignment]
-            try:
-                with warnings.catch_warnings():
-                    # it warns that it could not import the 3D projection
-                    warnings.filterwarnings("ignore", message="Unable to import Axes3D")
-                    import matplotlib.projections
-            except ImportError:
-                pass  # matplotlib 3.8.0 needs the 3D projection: imported below with it
-            finally:
-                if sys.modules.get("mpl_toolkits.mplot3d", 0) is None:
-                    del sys.modules["mpl_toolkits.mplot3d"]
+        _import_projections_without_3d()
         import matplotlib.backends.backend_agg
         import matplotlib.figure  # noqa: F401
     finally:
@@ -437,6 +424,28 @@ def _import_for_files() -> None:
             artist.kwdoc = kwdoc
         if isinstance(update, classmethod):
             setattr(artist.Artist, _SET_UPDATE, update)
+
+
+def _import_projections_without_3d() -> None:
+    """Import :mod:`matplotlib.projections` without the 3D projection, where neither is
+    imported yet; where matplotlib cannot do without it (3.8.0 imports it
+    unconditionally), leave both for the import of the figure."""
+    import sys
+    import warnings
+
+    if "matplotlib.projections" in sys.modules or "mpl_toolkits.mplot3d" in sys.modules:
+        return
+    sys.modules["mpl_toolkits.mplot3d"] = None  # type: ignore[assignment]
+    try:
+        with warnings.catch_warnings():
+            # it warns that it could not import the 3D projection
+            warnings.filterwarnings("ignore", message="Unable to import Axes3D")
+            import matplotlib.projections  # noqa: F401
+    except ImportError:
+        pass  # matplotlib 3.8.0: imported with the figure, the 3D projection included
+    finally:
+        if sys.modules.get("mpl_toolkits.mplot3d", 0) is None:
+            del sys.modules["mpl_toolkits.mplot3d"]
 
 
 #: matplotlib's class method that makes an artist class's ``set()``, as the class is made.
